@@ -1,0 +1,164 @@
+//! The one hand-backend trait that the simulator and the real SDH2 both implement, plus the
+//! safety wrapper that works on any backend.
+
+mod safety;
+
+pub use safety::{SafetyLimits, SafeHand, SafetyError};
+
+use crate::hand::{JointLimits, JointVector};
+use crate::tactile::TactileFrame;
+use clap::ValueEnum;
+use thiserror::Error;
+
+/// Which backend drives the hand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    /// The rapier simulation of the SDH2 (default).
+    Sim,
+    /// A real SDH2 (or the virtual one from `sdh2 emulate`) over serial or TCP.
+    Sdh2,
+}
+
+impl BackendKind {
+    /// Name as written on the command line and in summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Sim => "sim",
+            BackendKind::Sdh2 => "sdh2",
+        }
+    }
+}
+
+/// A failure of a backend: communication, device error, or a rejected request.
+#[derive(Debug, Error)]
+pub enum BackendError {
+    /// Communication with the device failed (timeout, disconnect, corrupt data).
+    #[error("communication with the {device} failed: {detail}")]
+    Communication {
+        /// "joint controller" or "tactile controller".
+        device: &'static str,
+        /// What went wrong.
+        detail: String,
+    },
+    /// The device answered with an error.
+    #[error("the {device} reported error {code} ({name}) to `{command}`")]
+    Device {
+        /// Which controller.
+        device: &'static str,
+        /// The command that failed.
+        command: String,
+        /// Numeric error code.
+        code: u16,
+        /// Its name.
+        name: &'static str,
+    },
+    /// A command was refused by a safety check before it reached the device.
+    #[error(transparent)]
+    Safety(#[from] SafetyError),
+    /// The backend cannot do what was asked.
+    #[error("the {backend} backend does not support {what}")]
+    Unsupported {
+        /// Backend name.
+        backend: &'static str,
+        /// The capability.
+        what: &'static str,
+    },
+    /// The simulation failed (a body went non-finite, for example).
+    #[error("simulation failed: {0}")]
+    Simulation(String),
+}
+
+/// Ground truth about the manipulated object, where a backend knows it (the simulator).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectState {
+    /// Object centre in the world frame of the paper (x0 toward f2, z0 along the stretched
+    /// fingers, y0 completing a right-handed frame), mm.
+    pub position_mm: [f64; 3],
+    /// Orientation as a unit quaternion [x, y, z, w] in the same frame.
+    pub orientation_xyzw: [f64; 4],
+    /// Linear velocity, mm/s.
+    pub velocity_mm_s: [f64; 3],
+}
+
+/// A push on the object, for scripted disturbances (simulator only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Disturbance {
+    /// An impulse through the object's centre, N*s, in the paper's world frame.
+    Impulse {
+        /// The impulse vector.
+        impulse_ns: [f64; 3],
+    },
+    /// A constant force through the centre for a duration, N.
+    Force {
+        /// The force vector.
+        force_n: [f64; 3],
+        /// How long it acts, s.
+        duration_s: f64,
+    },
+}
+
+/// The capabilities every hand backend offers. All angles are radians, all 7 axes always.
+///
+/// Time belongs to the caller: `advance` moves the backend forward by `dt_s` (the simulator
+/// steps its physics, the hardware waits for the next control cycle). No backend type leaks
+/// into this signature.
+pub trait HandBackend {
+    /// Short name ("sim", "sdh2").
+    fn name(&self) -> &'static str;
+    /// The position limits the backend enforces.
+    fn joint_limits(&self) -> JointLimits;
+    /// Actual joint angles of all 7 axes.
+    fn read_joints(&mut self) -> Result<JointVector, BackendError>;
+    /// Position targets for all 7 axes.
+    fn command_targets(&mut self, targets: &JointVector) -> Result<(), BackendError>;
+    /// The newest tactile frame (frames are held between sensor updates).
+    fn read_tactile(&mut self) -> Result<TactileFrame, BackendError>;
+    /// Let `dt_s` seconds pass (simulate them, or wait for them).
+    fn advance(&mut self, dt_s: f64) -> Result<(), BackendError>;
+    /// Stop all motion and power the axes off. Must be safe to call more than once.
+    fn stop(&mut self) -> Result<(), BackendError>;
+    /// Time elapsed on the backend's own clock since it was created, s.
+    fn elapsed_s(&self) -> f64;
+    /// Ground truth of the object, if the backend knows it.
+    fn object_state(&self) -> Option<ObjectState> {
+        None
+    }
+    /// Apply a disturbance to the object, if the backend can.
+    fn disturb(&mut self, _d: Disturbance) -> Result<(), BackendError> {
+        Err(BackendError::Unsupported { backend: self.name(), what: "disturbances" })
+    }
+}
+
+impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn joint_limits(&self) -> JointLimits {
+        (**self).joint_limits()
+    }
+    fn read_joints(&mut self) -> Result<JointVector, BackendError> {
+        (**self).read_joints()
+    }
+    fn command_targets(&mut self, targets: &JointVector) -> Result<(), BackendError> {
+        (**self).command_targets(targets)
+    }
+    fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
+        (**self).read_tactile()
+    }
+    fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
+        (**self).advance(dt_s)
+    }
+    fn stop(&mut self) -> Result<(), BackendError> {
+        (**self).stop()
+    }
+    fn elapsed_s(&self) -> f64 {
+        (**self).elapsed_s()
+    }
+    fn object_state(&self) -> Option<ObjectState> {
+        (**self).object_state()
+    }
+    fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
+        (**self).disturb(d)
+    }
+}

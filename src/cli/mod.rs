@@ -1,0 +1,37 @@
+//! The `sdh2` command line: argument types and one module per subcommand.
+
+pub mod kin;
+
+use clap::{Parser, Subcommand};
+
+/// Exit status: the run met its expected outcome / the command succeeded.
+pub const EXIT_OK: u8 = 0;
+/// Exit status: the run did not meet its expected outcome (or IK found no answer).
+pub const EXIT_FAILED: u8 = 1;
+/// Exit status: bad input (usage, unreadable or invalid scenario).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit status: backend failure (communication, simulation).
+pub const EXIT_BACKEND: u8 = 3;
+
+/// Tactile in-hand manipulation testbed for the Schunk SDH2.
+#[derive(Debug, Parser)]
+#[command(name = "sdh2", version, about, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Finger kinematics of the paper, for calibrating a real hand.
+    #[command(subcommand)]
+    Kin(kin::KinCommand),
+}
+
+/// Parse a finite f64 (rejects NaN and infinities with a clear message).
+pub fn finite_f64(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("`{s}` is not a finite number")) }
+}

@@ -1,0 +1,297 @@
+//! The phases of Algorithm 1: open, grasp (close until F >= Fd), manipulate step by step
+//! (independent/follower alternation), roll back on worsened quality, done.
+
+use super::params::{ControllerParams, ParamError};
+use super::plan::{StepInput, plan_step};
+use super::types::{Command, Event, Observation, StepRecord, StopReason, deg4};
+use crate::grasp::{comfort_index, contact_distance_mm};
+use crate::hand::{Axis, Finger, JointVector, PlanarJoints};
+use crate::kinematics::fk;
+
+/// Where the controller is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    /// Moving to the wide-open pose.
+    Opening,
+    /// Closing until F >= Fd.
+    Grasping,
+    /// Waiting for the last commanded move to finish before sensing step k.
+    Settling {
+        /// Ticks since the command.
+        ticks: u32,
+    },
+    /// Moving back to the previous step's contacts after Qc worsened.
+    RollingBack {
+        /// Ticks since the command.
+        ticks: u32,
+        /// The reason to report once the move has finished.
+        reason: StopReason,
+    },
+    /// Stopped; the last targets are held.
+    Done(StopReason),
+}
+
+/// The last accepted step, kept for Eq. 18 and the roll-back.
+#[derive(Debug, Clone, Copy)]
+struct Accepted {
+    record: StepRecord,
+    commanded: PlanarJoints,
+}
+
+/// Algorithm 1 as a pure state machine. Feed it one [`Observation`] per control tick.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    params: ControllerParams,
+    phase: Phase,
+    commanded: PlanarJoints,
+    commanded_distance_mm: f64,
+    last: Option<Accepted>,
+    k: u32,
+    prev_joints: Option<JointVector>,
+    stop_requested: bool,
+}
+
+fn max_abs_diff_deg(a: &PlanarJoints, b: &PlanarJoints) -> f64 {
+    a.0.iter().zip(b.0.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max).to_degrees()
+}
+
+impl Controller {
+    /// A controller that starts by opening the fingers.
+    pub fn new(params: ControllerParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let commanded = PlanarJoints::from_deg(params.open_deg);
+        Ok(Controller {
+            params,
+            phase: Phase::Opening,
+            commanded,
+            commanded_distance_mm: 0.0,
+            last: None,
+            k: 0,
+            prev_joints: None,
+            stop_requested: false,
+        })
+    }
+
+    /// The parameters in force.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+
+    /// Replace the parameters (a scripted change); they apply from the next tick.
+    pub fn set_params(&mut self, params: ControllerParams) -> Result<(), ParamError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The stop reason, once done.
+    pub fn stop_reason(&self) -> Option<StopReason> {
+        match self.phase {
+            Phase::Done(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// Accepted manipulation steps so far (step 0 excluded).
+    pub fn steps(&self) -> u32 {
+        self.last.map_or(0, |a| a.record.k)
+    }
+
+    /// The paper's stop signal: takes effect at the next step boundary (at once before the
+    /// grasp is complete).
+    pub fn request_stop(&mut self) {
+        self.stop_requested = true;
+    }
+
+    /// All 7 axis targets for the planar targets `q`.
+    pub fn full_targets(&self, q: &PlanarJoints) -> JointVector {
+        let mut t = JointVector::ZERO.with_planar(*q);
+        t.set(Axis::Base, self.params.base_deg.to_radians());
+        t.set(Axis::ThumbProximal, self.params.thumb_park_deg[0].to_radians());
+        t.set(Axis::ThumbDistal, self.params.thumb_park_deg[1].to_radians());
+        t
+    }
+
+    fn command(&self, events: Vec<Event>) -> Command {
+        Command { targets: self.full_targets(&self.commanded), events }
+    }
+
+    fn finish(&mut self, reason: StopReason, mut events: Vec<Event>) -> Command {
+        self.phase = Phase::Done(reason);
+        events.push(Event::Stopped(reason));
+        self.command(events)
+    }
+
+    fn is_settled(&self, ticks: u32, obs: &Observation) -> bool {
+        let s = &self.params.settle;
+        let still = self.prev_joints.is_some_and(|p| {
+            max_abs_diff_deg(&p.planar(), &obs.joints.planar()) <= s.tolerance_deg
+        });
+        ticks >= s.max_ticks || (ticks >= s.min_ticks && still)
+    }
+
+    /// One control tick.
+    pub fn update(&mut self, obs: &Observation) -> Command {
+        let cmd = self.tick(obs);
+        self.prev_joints = Some(obs.joints);
+        cmd
+    }
+
+    fn tick(&mut self, obs: &Observation) -> Command {
+        match self.phase {
+            Phase::Done(_) => self.command(Vec::new()),
+            Phase::Opening | Phase::Grasping if self.stop_requested => {
+                self.finish(StopReason::StopRequested, Vec::new())
+            }
+            Phase::Opening => {
+                let open = PlanarJoints::from_deg(self.params.open_deg);
+                self.commanded = open;
+                if max_abs_diff_deg(&open, &obs.joints.planar()) <= self.params.open_tolerance_deg {
+                    self.phase = Phase::Grasping;
+                    return self.command(vec![Event::Opened]);
+                }
+                self.command(Vec::new())
+            }
+            Phase::Grasping => self.grasp_tick(obs),
+            Phase::Settling { ticks } => {
+                let ticks = ticks + 1;
+                if self.is_settled(ticks, obs) {
+                    self.sense(obs)
+                } else {
+                    self.phase = Phase::Settling { ticks };
+                    self.command(Vec::new())
+                }
+            }
+            Phase::RollingBack { ticks, reason } => {
+                let ticks = ticks + 1;
+                if self.is_settled(ticks, obs) {
+                    self.finish(reason, Vec::new())
+                } else {
+                    self.phase = Phase::RollingBack { ticks, reason };
+                    self.command(Vec::new())
+                }
+            }
+        }
+    }
+
+    fn grasp_tick(&mut self, obs: &Observation) -> Command {
+        let p = &self.params;
+        let forces = obs.pads.map(|c| if c.in_contact { c.force_n } else { 0.0 });
+        let grasp_force = 0.5 * (forces[0] + forces[1]);
+        let touching = forces.iter().all(|&f| f >= p.contact_min_force_n.max(1e-9));
+        if touching && grasp_force >= p.desired_force_n {
+            self.phase = Phase::Settling { ticks: 0 };
+            return self.command(vec![Event::Grasped { grasp_force_n: grasp_force }]);
+        }
+        let limit = p.close_limit_deg.to_radians();
+        let mut q = self.commanded;
+        for f in Finger::BOTH {
+            if forces[f.index()] >= p.desired_force_n {
+                continue;
+            }
+            let base = 2 * f.index();
+            let (prox, dist) = q.finger(f);
+            let np = (prox + p.close_step_deg[base].to_radians()).min(limit);
+            let nd = (dist + p.close_step_deg[base + 1].to_radians()).min(limit);
+            if np == prox && nd == dist {
+                return self.finish(StopReason::GraspFailed, Vec::new());
+            }
+            q.set_finger(f, np, nd);
+        }
+        self.commanded = q;
+        self.command(Vec::new())
+    }
+
+    /// Sense step k, accept or roll back, then plan the move to k+1.
+    fn sense(&mut self, obs: &Observation) -> Command {
+        let p = self.params.clone();
+        for f in Finger::BOTH {
+            let pad = obs.pads[f.index()];
+            if !pad.in_contact || pad.force_n < p.contact_min_force_n {
+                return self.finish(StopReason::ContactLost { finger: f }, Vec::new());
+            }
+        }
+        let q = obs.joints.planar();
+        let cgx = obs.pads.map(|c| c.cgx_mm);
+        let mut contacts = [None, None];
+        let mut commanded_points = [None, None];
+        for f in Finger::BOTH {
+            let (a, b) = q.finger(f);
+            let (ca, cb) = self.commanded.finger(f);
+            match (fk(f, a, b, cgx[f.index()]), fk(f, ca, cb, cgx[f.index()])) {
+                (Ok(s), Ok(c)) => {
+                    contacts[f.index()] = Some(s);
+                    commanded_points[f.index()] = Some(c);
+                }
+                _ => return self.finish(StopReason::ContactLost { finger: f }, Vec::new()),
+            }
+        }
+        let [Some(c1), Some(c2)] = contacts else { unreachable!("both set above") };
+        let [Some(k1), Some(k2)] = commanded_points else { unreachable!("both set above") };
+        let qc = comfort_index(&q);
+        if self.k == 0 {
+            self.commanded_distance_mm = contact_distance_mm(k1.point, k2.point);
+        }
+        let forces = obs.pads.map(|c| c.force_n);
+        let record = StepRecord {
+            k: self.k,
+            qc,
+            joints_deg: deg4(&q),
+            targets_deg: deg4(&self.commanded),
+            grasp_force_n: 0.5 * (forces[0] + forces[1]),
+            pad_force_n: forces,
+            cgx_mm: cgx,
+            contacts_mm: [[c1.point.x, c1.point.y], [c2.point.x, c2.point.y]],
+            normals: [[c1.normal.x, c1.normal.y], [c2.normal.x, c2.normal.y]],
+            distance_mm: contact_distance_mm(c1.point, c2.point),
+            commanded_distance_mm: self.commanded_distance_mm,
+        };
+        if let Some(prev) = self.last
+            && qc > prev.record.qc + p.qc_tolerance
+        {
+            let reason = StopReason::QualityWorsened { previous_qc: prev.record.qc, qc };
+            self.commanded = prev.commanded;
+            self.commanded_distance_mm = prev.record.commanded_distance_mm;
+            self.phase = Phase::RollingBack { ticks: 0, reason };
+            return self.command(Vec::new());
+        }
+        self.last = Some(Accepted { record, commanded: self.commanded });
+        let mut events = vec![Event::StepAccepted(record)];
+        if self.stop_requested {
+            return self.finish(StopReason::StopRequested, events);
+        }
+        if self.k >= p.max_steps {
+            return self.finish(StopReason::StepLimit { steps: self.k }, events);
+        }
+        let input = StepInput {
+            k: self.k,
+            commanded: self.commanded,
+            cgx_mm: cgx,
+            grasp_force_n: record.grasp_force_n,
+            commanded_distance_mm: self.commanded_distance_mm,
+        };
+        match plan_step(&p, &input) {
+            Ok(plan) => {
+                self.commanded = plan.targets;
+                self.commanded_distance_mm = plan.commanded_distance_mm;
+                self.k += 1;
+                self.phase = Phase::Settling { ticks: 0 };
+                self.command(std::mem::take(&mut events))
+            }
+            Err(reason) => self.finish(reason, events),
+        }
+    }
+
+    /// The contact point of `finger` at the last accepted step, world (x, z), mm.
+    pub fn last_contact_mm(&self, finger: Finger) -> Option<[f64; 2]> {
+        self.last.map(|a| {
+            let c = a.record.contact(finger);
+            [c.x, c.y]
+        })
+    }
+}

@@ -1,0 +1,182 @@
+//! What the controller reads, what it returns, and why it stops.
+
+use crate::hand::{Finger, JointVector, PlanarJoints};
+use crate::kinematics::Vec2;
+use crate::tactile::PadContact;
+use serde::Serialize;
+use std::fmt;
+
+/// One tick's observation: the actual joints and the two fingertip pads' contacts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Actual joint angles of all 7 axes, rad.
+    pub joints: JointVector,
+    /// Fingertip contacts, [f1, f2], from `tactile::extract_contact`.
+    pub pads: [PadContact; 2],
+}
+
+/// One tick's answer: targets for all 7 axes and what happened on this tick.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Command {
+    /// Position targets, rad.
+    pub targets: JointVector,
+    /// Events of this tick, in order.
+    pub events: Vec<Event>,
+}
+
+/// Something the driving loop may want to record.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// The fingers reached the open pose; closing starts.
+    Opened,
+    /// The grasp phase ended with F >= Fd.
+    Grasped {
+        /// F = (F1 + F2) / 2, N.
+        grasp_force_n: f64,
+    },
+    /// A manipulation step was sensed and accepted.
+    StepAccepted(StepRecord),
+    /// The run stopped; the controller holds its last targets from now on.
+    Stopped(StopReason),
+}
+
+/// The sensed state of one accepted manipulation step, and what was planned from it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// Step index k (0 = the initial grasp).
+    pub k: u32,
+    /// Comfort index of the sensed joints.
+    pub qc: f64,
+    /// Sensed [theta2, theta3, theta5, theta6], degrees.
+    pub joints_deg: [f64; 4],
+    /// Commanded [theta2, theta3, theta5, theta6] when sensed, degrees.
+    pub targets_deg: [f64; 4],
+    /// F = (F1 + F2) / 2, N.
+    pub grasp_force_n: f64,
+    /// Pad forces [F1, F2], N.
+    pub pad_force_n: [f64; 2],
+    /// Sensed [cgx1, cgx2], mm.
+    pub cgx_mm: [f64; 2],
+    /// Sensed contact points [P1, P2], world (x, z), mm.
+    pub contacts_mm: [[f64; 2]; 2],
+    /// Outward normals at [P1, P2], world.
+    pub normals: [[f64; 2]; 2],
+    /// d_k (Eq. 16) between the sensed contacts, mm.
+    pub distance_mm: f64,
+    /// The commanded contact distance the controller regulates, mm.
+    pub commanded_distance_mm: f64,
+}
+
+impl StepRecord {
+    pub(crate) fn contact(&self, f: Finger) -> Vec2 {
+        let c = self.contacts_mm[f.index()];
+        Vec2::new(c[0], c[1])
+    }
+}
+
+/// Why the controller stopped. Every stop has one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopReason {
+    /// Qc rose over the previous step; the fingers were moved back to the previous contacts.
+    QualityWorsened {
+        /// Qc of the last accepted step.
+        previous_qc: f64,
+        /// The worse Qc that was sensed.
+        qc: f64,
+    },
+    /// The expected contacts would leave a friction cone.
+    FrictionLimit {
+        /// beta1, degrees.
+        beta1_deg: f64,
+        /// beta2, degrees.
+        beta2_deg: f64,
+        /// atan(mu), degrees.
+        alpha_deg: f64,
+    },
+    /// The follower's expected contact is out of its workspace or joint limits.
+    UnreachableContact {
+        /// The follower.
+        finger: Finger,
+    },
+    /// The follower would have to move one joint further than allowed in one step.
+    FollowerStepTooLarge {
+        /// The follower.
+        finger: Finger,
+        /// The step it would need, degrees.
+        step_deg: f64,
+        /// The bound, degrees.
+        max_deg: f64,
+    },
+    /// A fingertip lost its contact during manipulation.
+    ContactLost {
+        /// The finger whose pad reads no contact.
+        finger: Finger,
+    },
+    /// The step limit was reached.
+    StepLimit {
+        /// Accepted steps.
+        steps: u32,
+    },
+    /// A stop was requested from outside (the paper's stop signal).
+    StopRequested,
+    /// The fingers closed to their limit without both pads reaching Fd.
+    GraspFailed,
+}
+
+impl StopReason {
+    /// Stable snake_case name, as used in scenario files and summaries.
+    pub fn name(&self) -> &'static str {
+        match self {
+            StopReason::QualityWorsened { .. } => "quality_worsened",
+            StopReason::FrictionLimit { .. } => "friction_limit",
+            StopReason::UnreachableContact { .. } => "unreachable_contact",
+            StopReason::FollowerStepTooLarge { .. } => "follower_step_too_large",
+            StopReason::ContactLost { .. } => "contact_lost",
+            StopReason::StepLimit { .. } => "step_limit",
+            StopReason::StopRequested => "stop_requested",
+            StopReason::GraspFailed => "grasp_failed",
+        }
+    }
+
+    /// All names, for validating scenario files.
+    pub const NAMES: [&'static str; 8] = [
+        "quality_worsened",
+        "friction_limit",
+        "unreachable_contact",
+        "follower_step_too_large",
+        "contact_lost",
+        "step_limit",
+        "stop_requested",
+        "grasp_failed",
+    ];
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopReason::QualityWorsened { previous_qc, qc } => {
+                write!(f, "quality worsened (Qc {previous_qc:.5} -> {qc:.5}); moved back to the previous contacts")
+            }
+            StopReason::FrictionLimit { beta1_deg, beta2_deg, alpha_deg } => write!(
+                f,
+                "friction limit: beta1 = {beta1_deg:.2} deg, beta2 = {beta2_deg:.2} deg, cone half-angle {alpha_deg:.2} deg"
+            ),
+            StopReason::UnreachableContact { finger } => {
+                write!(f, "the expected contact of {finger} is out of its workspace")
+            }
+            StopReason::FollowerStepTooLarge { finger, step_deg, max_deg } => write!(
+                f,
+                "follower {finger} would need a {step_deg:.2} deg joint step (limit {max_deg:.2} deg)"
+            ),
+            StopReason::ContactLost { finger } => write!(f, "{finger} lost its contact"),
+            StopReason::StepLimit { steps } => write!(f, "step limit reached after {steps} steps"),
+            StopReason::StopRequested => f.write_str("stop requested"),
+            StopReason::GraspFailed => f.write_str("the fingers closed without reaching the grasp force"),
+        }
+    }
+}
+
+/// Degrees of a planar joint vector.
+pub(crate) fn deg4(q: &PlanarJoints) -> [f64; 4] {
+    q.to_deg()
+}

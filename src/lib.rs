@@ -1,0 +1,15 @@
+//! sdh2-testbed: tactile in-hand manipulation with the Schunk Dexterous Hand 2.
+//!
+//! Data flow: [`hand`] (typed axes) and [`kinematics`] (pure planar math) feed the
+//! [`grasp`] measures (friction, comfort) and the pure [`controller`]; [`tactile`] turns
+//! frames into contacts; [`backend`] is the one trait the simulator and the real hand
+//! implement.
+#![warn(missing_docs)]
+
+pub mod backend;
+pub mod hand;
+pub mod kinematics;
+pub mod tactile;
+pub mod controller;
+pub mod grasp;
+pub mod cli;

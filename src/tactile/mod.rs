@@ -1,0 +1,12 @@
+//! Tactile frames in the DSACON32m layout and contact extraction, shared by sim and hardware.
+
+mod contact;
+mod frame;
+mod layout;
+
+pub use contact::{ContactExtraction, PadContact, extract_contact};
+pub use frame::{TactileFrame, TactileFrameError};
+pub use layout::{
+    CELLS_PER_FRAME, DISTAL_CELLS_Y, MATRIX_COUNT, MatrixLayout, PROXIMAL_CELLS_Y, TEXEL_MM,
+    CELLS_X, MAX_VALUE,
+};
