@@ -12,7 +12,10 @@ fn rad(d: f64) -> f64 {
 }
 
 fn assert_close(a: Vec2, b: [f64; 2], tol: f64) {
-    assert!((a.x - b[0]).abs() < tol && (a.y - b[1]).abs() < tol, "{a:?} vs {b:?}");
+    assert!(
+        (a.x - b[0]).abs() < tol && (a.y - b[1]).abs() < tol,
+        "{a:?} vs {b:?}"
+    );
 }
 
 #[test]
@@ -21,20 +24,62 @@ fn golden_forward_kinematics() {
     let cases: [(Finger, f64, f64, f64, [f64; 2], [f64; 2]); 7] = [
         (Finger::F1, 0.0, 0.0, 0.0, [15.0, 104.0], [1.0, 0.0]),
         (Finger::F1, 0.0, 0.0, 16.0, [15.0, 120.0], [1.0, 0.0]),
-        (Finger::F1, 0.0, 0.0, CGX_MAX_MM, [5.175591675634479, 152.9], [0.8362598612605746, 0.5483333333333333]),
-        (Finger::F2, 0.0, 0.0, CGX_MAX_MM, [60.82440832436552, 152.9], [-0.8362598612605746, 0.5483333333333333]),
-        (Finger::F2, 30.0, -20.0, 10.0, [3.202558818976, 99.388687970186], [-0.984807753012, -0.173648177667]),
-        (Finger::F1, 35.0, -20.0, 30.0, [74.793829726073, 113.154291429068], [0.999594869230, -0.028462210204]),
-        (Finger::F2, -10.0, 45.0, 40.0, [39.996587872428, 125.880040670052], [-0.977850181183, -0.209306051416]),
+        (
+            Finger::F1,
+            0.0,
+            0.0,
+            CGX_MAX_MM,
+            [5.175591675634479, 152.9],
+            [0.8362598612605746, 0.5483333333333333],
+        ),
+        (
+            Finger::F2,
+            0.0,
+            0.0,
+            CGX_MAX_MM,
+            [60.82440832436552, 152.9],
+            [-0.8362598612605746, 0.5483333333333333],
+        ),
+        (
+            Finger::F2,
+            30.0,
+            -20.0,
+            10.0,
+            [3.202558818976, 99.388687970186],
+            [-0.984807753012, -0.173648177667],
+        ),
+        (
+            Finger::F1,
+            35.0,
+            -20.0,
+            30.0,
+            [74.793829726073, 113.154291429068],
+            [0.999594869230, -0.028462210204],
+        ),
+        (
+            Finger::F2,
+            -10.0,
+            45.0,
+            40.0,
+            [39.996587872428, 125.880040670052],
+            [-0.977850181183, -0.209306051416],
+        ),
     ];
     for (f, p, d, cgx, point, normal) in cases {
         let c = fk(f, rad(p), rad(d), cgx).unwrap_or_else(|e| panic!("{e}"));
         assert_close(c.point, point, 1e-9);
         assert_close(c.normal, normal, 1e-9);
         // The paper's branch is theta_dist > phi - 90 deg.
-        let branch = if d > phi_deg(cgx) - 90.0 { Branch::Paper } else { Branch::OtherElbow };
+        let branch = if d > phi_deg(cgx) - 90.0 {
+            Branch::Paper
+        } else {
+            Branch::OtherElbow
+        };
         let s = ik_branch(f, c.point, cgx, branch).unwrap_or_else(|e| panic!("{e}"));
-        assert!((s.prox_rad.to_degrees() - p).abs() < 1e-9, "{f} {p} {d} {cgx}: {s:?}");
+        assert!(
+            (s.prox_rad.to_degrees() - p).abs() < 1e-9,
+            "{f} {p} {d} {cgx}: {s:?}"
+        );
         assert!((s.dist_rad.to_degrees() - d).abs() < 1e-9);
     }
 }
@@ -47,7 +92,8 @@ fn other_elbow_is_reported_but_never_chosen_silently() {
     // Newton's method from (0, 0) converges to the paper branch at:
     assert!((paper.prox_rad.to_degrees() - 21.908833243035108).abs() < 1e-9);
     assert!((paper.dist_rad.to_degrees() + 21.20258929000901).abs() < 1e-9);
-    let other = ik_branch(Finger::F1, point, 0.0, Branch::OtherElbow).unwrap_or_else(|e| panic!("{e}"));
+    let other =
+        ik_branch(Finger::F1, point, 0.0, Branch::OtherElbow).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(other.branch, Branch::OtherElbow);
     assert!((other.prox_rad.to_degrees() - 30.0).abs() < 1e-9);
     assert!((other.dist_rad.to_degrees() + 60.0).abs() < 1e-9);
@@ -61,9 +107,18 @@ fn unreachable_points_are_typed_errors() {
     assert!(matches!(near, Err(IkError::Unreachable { .. })), "{near:?}");
     // Reachable by the triangle, but needs the proximal joint beyond -90 deg.
     let behind = ik(Finger::F1, Vec2::new(-90.0, -20.0), 0.0);
-    assert!(matches!(behind, Err(IkError::JointLimit { .. })), "{behind:?}");
-    assert!(matches!(ik(Finger::F1, Vec2::new(f64::NAN, 1.0), 0.0), Err(IkError::NonFinite)));
-    assert!(matches!(ik(Finger::F1, Vec2::new(15.0, 104.0), 60.0), Err(IkError::OffSurface(_))));
+    assert!(
+        matches!(behind, Err(IkError::JointLimit { .. })),
+        "{behind:?}"
+    );
+    assert!(matches!(
+        ik(Finger::F1, Vec2::new(f64::NAN, 1.0), 0.0),
+        Err(IkError::NonFinite)
+    ));
+    assert!(matches!(
+        ik(Finger::F1, Vec2::new(15.0, 104.0), 60.0),
+        Err(IkError::OffSurface(_))
+    ));
 }
 
 fn phi_deg(cgx: f64) -> f64 {

@@ -3,7 +3,7 @@
 
 mod safety;
 
-pub use safety::{SafetyLimits, SafeHand, SafetyError};
+pub use safety::{SafeHand, SafetyError, SafetyLimits};
 
 use crate::hand::{JointLimits, JointVector};
 use crate::tactile::TactileFrame;
@@ -126,7 +126,10 @@ pub trait HandBackend {
     }
     /// Apply a disturbance to the object, if the backend can.
     fn disturb(&mut self, _d: Disturbance) -> Result<(), BackendError> {
-        Err(BackendError::Unsupported { backend: self.name(), what: "disturbances" })
+        Err(BackendError::Unsupported {
+            backend: self.name(),
+            what: "disturbances",
+        })
     }
 }
 

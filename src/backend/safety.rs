@@ -17,7 +17,10 @@ pub struct SafetyLimits {
 impl SafetyLimits {
     /// SDH2 limits with a step bound in degrees.
     pub fn sdh2(max_step_deg: f64) -> Self {
-        SafetyLimits { limits: JointLimits::sdh2(), max_step_rad: max_step_deg.to_radians() }
+        SafetyLimits {
+            limits: JointLimits::sdh2(),
+            max_step_rad: max_step_deg.to_radians(),
+        }
     }
 }
 
@@ -52,7 +55,11 @@ impl<B: HandBackend> SafeHand<B> {
             envelope.limits.lower.set(a, lo);
             envelope.limits.upper.set(a, hi.max(lo));
         }
-        SafeHand { inner, envelope, last_sent: None }
+        SafeHand {
+            inner,
+            envelope,
+            last_sent: None,
+        }
     }
 
     /// The wrapped backend.
@@ -77,7 +84,11 @@ impl<B: HandBackend> SafeHand<B> {
 
     /// What `command_targets(targets)` would send now: clamped to the limits and at most one
     /// step from the previous command (or from the actual angles on the first command).
-    pub fn filter(&self, targets: &JointVector, reference: &JointVector) -> Result<JointVector, SafetyError> {
+    pub fn filter(
+        &self,
+        targets: &JointVector,
+        reference: &JointVector,
+    ) -> Result<JointVector, SafetyError> {
         if let Some(axis) = Axis::ALL.into_iter().find(|&a| !targets.get(a).is_finite()) {
             return Err(SafetyError::NonFinite { axis });
         }

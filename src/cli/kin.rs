@@ -89,7 +89,12 @@ pub enum KinError {
 pub fn run(cmd: &KinCommand) -> Result<String, KinError> {
     match cmd {
         KinCommand::Fk(a) => {
-            let c = fk(a.finger.into(), a.prox.to_radians(), a.dist.to_radians(), a.cgx)?;
+            let c = fk(
+                a.finger.into(),
+                a.prox.to_radians(),
+                a.dist.to_radians(),
+                a.cgx,
+            )?;
             Ok(json!({
                 "finger": Finger::from(a.finger).name(),
                 "contact_mm": [c.point.x, c.point.y],
@@ -101,7 +106,11 @@ pub fn run(cmd: &KinCommand) -> Result<String, KinError> {
             .to_string())
         }
         KinCommand::Ik(a) => {
-            let branch = if a.other_elbow { Branch::OtherElbow } else { Branch::Paper };
+            let branch = if a.other_elbow {
+                Branch::OtherElbow
+            } else {
+                Branch::Paper
+            };
             let s = ik_branch(a.finger.into(), Vec2::new(a.x, a.z), a.cgx, branch)?;
             Ok(json!({
                 "finger": Finger::from(a.finger).name(),

@@ -52,7 +52,11 @@ pub struct Controller {
 }
 
 fn max_abs_diff_deg(a: &PlanarJoints, b: &PlanarJoints) -> f64 {
-    a.0.iter().zip(b.0.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max).to_degrees()
+    a.0.iter()
+        .zip(b.0.iter())
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        .to_degrees()
 }
 
 impl Controller {
@@ -112,13 +116,22 @@ impl Controller {
     pub fn full_targets(&self, q: &PlanarJoints) -> JointVector {
         let mut t = JointVector::ZERO.with_planar(*q);
         t.set(Axis::Base, self.params.base_deg.to_radians());
-        t.set(Axis::ThumbProximal, self.params.thumb_park_deg[0].to_radians());
-        t.set(Axis::ThumbDistal, self.params.thumb_park_deg[1].to_radians());
+        t.set(
+            Axis::ThumbProximal,
+            self.params.thumb_park_deg[0].to_radians(),
+        );
+        t.set(
+            Axis::ThumbDistal,
+            self.params.thumb_park_deg[1].to_radians(),
+        );
         t
     }
 
     fn command(&self, events: Vec<Event>) -> Command {
-        Command { targets: self.full_targets(&self.commanded), events }
+        Command {
+            targets: self.full_targets(&self.commanded),
+            events,
+        }
     }
 
     fn finish(&mut self, reason: StopReason, mut events: Vec<Event>) -> Command {
@@ -186,7 +199,9 @@ impl Controller {
         let touching = forces.iter().all(|&f| f >= p.contact_min_force_n.max(1e-9));
         if touching && grasp_force >= p.desired_force_n {
             self.phase = Phase::Settling { ticks: 0 };
-            return self.command(vec![Event::Grasped { grasp_force_n: grasp_force }]);
+            return self.command(vec![Event::Grasped {
+                grasp_force_n: grasp_force,
+            }]);
         }
         let limit = p.close_limit_deg.to_radians();
         let mut q = self.commanded;
@@ -231,8 +246,12 @@ impl Controller {
                 _ => return self.finish(StopReason::ContactLost { finger: f }, Vec::new()),
             }
         }
-        let [Some(c1), Some(c2)] = contacts else { unreachable!("both set above") };
-        let [Some(k1), Some(k2)] = commanded_points else { unreachable!("both set above") };
+        let [Some(c1), Some(c2)] = contacts else {
+            unreachable!("both set above")
+        };
+        let [Some(k1), Some(k2)] = commanded_points else {
+            unreachable!("both set above")
+        };
         let qc = comfort_index(&q);
         if self.k == 0 {
             self.commanded_distance_mm = contact_distance_mm(k1.point, k2.point);
@@ -254,13 +273,19 @@ impl Controller {
         if let Some(prev) = self.last
             && qc > prev.record.qc + p.qc_tolerance
         {
-            let reason = StopReason::QualityWorsened { previous_qc: prev.record.qc, qc };
+            let reason = StopReason::QualityWorsened {
+                previous_qc: prev.record.qc,
+                qc,
+            };
             self.commanded = prev.commanded;
             self.commanded_distance_mm = prev.record.commanded_distance_mm;
             self.phase = Phase::RollingBack { ticks: 0, reason };
             return self.command(Vec::new());
         }
-        self.last = Some(Accepted { record, commanded: self.commanded });
+        self.last = Some(Accepted {
+            record,
+            commanded: self.commanded,
+        });
         let mut events = vec![Event::StepAccepted(record)];
         if self.stop_requested {
             return self.finish(StopReason::StopRequested, events);

@@ -17,7 +17,11 @@ pub struct SettleParams {
 
 impl Default for SettleParams {
     fn default() -> Self {
-        SettleParams { min_ticks: 5, max_ticks: 60, tolerance_deg: 0.01 }
+        SettleParams {
+            min_ticks: 5,
+            max_ticks: 60,
+            tolerance_deg: 0.01,
+        }
     }
 }
 
@@ -99,7 +103,10 @@ fn check(field: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err(ParamError { field, problem: format!("must be a number in [{lo}, {hi}], got {v}") })
+        Err(ParamError {
+            field,
+            problem: format!("must be a number in [{lo}, {hi}], got {v}"),
+        })
     }
 }
 
@@ -112,15 +119,26 @@ impl ControllerParams {
         if self.min_force_n >= self.max_force_n {
             return Err(ParamError {
                 field: "min_force_n",
-                problem: format!("must be below max_force_n ({} >= {})", self.min_force_n, self.max_force_n),
+                problem: format!(
+                    "must be below max_force_n ({} >= {})",
+                    self.min_force_n, self.max_force_n
+                ),
             });
         }
         check("lambda_mm", self.lambda_mm, 0.0, 20.0)?;
         check("joint_step_deg", self.joint_step_deg, 1e-6, 10.0)?;
         check("mu", self.mu, 0.0, 10.0)?;
-        check("max_follower_step_deg", self.max_follower_step_deg, 1e-6, 90.0)?;
+        check(
+            "max_follower_step_deg",
+            self.max_follower_step_deg,
+            1e-6,
+            90.0,
+        )?;
         if self.max_steps > 1_000_000 {
-            return Err(ParamError { field: "max_steps", problem: format!("must be at most 1000000, got {}", self.max_steps) });
+            return Err(ParamError {
+                field: "max_steps",
+                problem: format!("must be at most 1000000, got {}", self.max_steps),
+            });
         }
         check("qc_tolerance", self.qc_tolerance, 0.0, 1.0)?;
         check("contact_min_force_n", self.contact_min_force_n, 0.0, 1000.0)?;
@@ -133,7 +151,10 @@ impl ControllerParams {
         if self.close_step_deg[0] + self.close_step_deg[1] <= 0.0
             || self.close_step_deg[2] + self.close_step_deg[3] <= 0.0
         {
-            return Err(ParamError { field: "close_step_deg", problem: "must close each finger with at least one joint".into() });
+            return Err(ParamError {
+                field: "close_step_deg",
+                problem: "must close each finger with at least one joint".into(),
+            });
         }
         check("close_limit_deg", self.close_limit_deg, -90.0, 90.0)?;
         check("base_deg", self.base_deg, 0.0, 90.0)?;
@@ -142,10 +163,16 @@ impl ControllerParams {
         }
         check("open_tolerance_deg", self.open_tolerance_deg, 1e-6, 45.0)?;
         check("settle.tolerance_deg", self.settle.tolerance_deg, 0.0, 45.0)?;
-        if self.settle.max_ticks < self.settle.min_ticks || self.settle.max_ticks == 0 || self.settle.max_ticks > 1_000_000 {
+        if self.settle.max_ticks < self.settle.min_ticks
+            || self.settle.max_ticks == 0
+            || self.settle.max_ticks > 1_000_000
+        {
             return Err(ParamError {
                 field: "settle.max_ticks",
-                problem: format!("must be in [max(1, settle.min_ticks), 1000000], got {}", self.settle.max_ticks),
+                problem: format!(
+                    "must be in [max(1, settle.min_ticks), 1000000], got {}",
+                    self.settle.max_ticks
+                ),
             });
         }
         Ok(())
@@ -165,9 +192,16 @@ mod tests {
 
     #[test]
     fn rejects_nan_and_inverted_band() {
-        let p = ControllerParams { mu: f64::NAN, ..ControllerParams::default() };
+        let p = ControllerParams {
+            mu: f64::NAN,
+            ..ControllerParams::default()
+        };
         assert_eq!(p.validate().map_err(|e| e.field), Err("mu"));
-        let p = ControllerParams { min_force_n: 4.0, max_force_n: 3.0, ..ControllerParams::default() };
+        let p = ControllerParams {
+            min_force_n: 4.0,
+            max_force_n: 3.0,
+            ..ControllerParams::default()
+        };
         assert_eq!(p.validate().map_err(|e| e.field), Err("min_force_n"));
     }
 }

@@ -75,7 +75,11 @@ fn toward_zero(theta: f64, step: f64) -> f64 {
 
 /// Plan step k -> k+1, or say why the hand cannot move.
 pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
-    let ind = if input.k % 2 == 0 { Finger::F1 } else { Finger::F2 };
+    let ind = if input.k % 2 == 0 {
+        Finger::F1
+    } else {
+        Finger::F2
+    };
     let fol = ind.other();
     let action = force_action(p, input.grasp_force_n);
     let delta = match action {
@@ -106,9 +110,16 @@ pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, St
         IkError::OffSurface(_) => lost(fol),
         _ => StopReason::UnreachableContact { finger: fol },
     })?;
-    let step_deg = (sol.prox_rad - fp).abs().max((sol.dist_rad - fd).abs()).to_degrees();
+    let step_deg = (sol.prox_rad - fp)
+        .abs()
+        .max((sol.dist_rad - fd).abs())
+        .to_degrees();
     if step_deg > p.max_follower_step_deg {
-        return Err(StopReason::FollowerStepTooLarge { finger: fol, step_deg, max_deg: p.max_follower_step_deg });
+        return Err(StopReason::FollowerStepTooLarge {
+            finger: fol,
+            step_deg,
+            max_deg: p.max_follower_step_deg,
+        });
     }
     let p_fol = fk(fol, sol.prox_rad, sol.dist_rad, cgx_fol).map_err(|_| lost(fol))?;
 
@@ -154,7 +165,10 @@ mod tests {
     fn force_band_decisions() {
         let p = ControllerParams::default();
         assert_eq!(force_action(&p, p.min_force_n), ForceAction::Squeeze);
-        assert_eq!(force_action(&p, 0.5 * (p.min_force_n + p.max_force_n)), ForceAction::Hold);
+        assert_eq!(
+            force_action(&p, 0.5 * (p.min_force_n + p.max_force_n)),
+            ForceAction::Hold
+        );
         assert_eq!(force_action(&p, p.max_force_n), ForceAction::Release);
     }
 }

@@ -155,23 +155,39 @@ impl fmt::Display for StopReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             StopReason::QualityWorsened { previous_qc, qc } => {
-                write!(f, "quality worsened (Qc {previous_qc:.5} -> {qc:.5}); moved back to the previous contacts")
+                write!(
+                    f,
+                    "quality worsened (Qc {previous_qc:.5} -> {qc:.5}); moved back to the previous contacts"
+                )
             }
-            StopReason::FrictionLimit { beta1_deg, beta2_deg, alpha_deg } => write!(
+            StopReason::FrictionLimit {
+                beta1_deg,
+                beta2_deg,
+                alpha_deg,
+            } => write!(
                 f,
                 "friction limit: beta1 = {beta1_deg:.2} deg, beta2 = {beta2_deg:.2} deg, cone half-angle {alpha_deg:.2} deg"
             ),
             StopReason::UnreachableContact { finger } => {
-                write!(f, "the expected contact of {finger} is out of its workspace")
+                write!(
+                    f,
+                    "the expected contact of {finger} is out of its workspace"
+                )
             }
-            StopReason::FollowerStepTooLarge { finger, step_deg, max_deg } => write!(
+            StopReason::FollowerStepTooLarge {
+                finger,
+                step_deg,
+                max_deg,
+            } => write!(
                 f,
                 "follower {finger} would need a {step_deg:.2} deg joint step (limit {max_deg:.2} deg)"
             ),
             StopReason::ContactLost { finger } => write!(f, "{finger} lost its contact"),
             StopReason::StepLimit { steps } => write!(f, "step limit reached after {steps} steps"),
             StopReason::StopRequested => f.write_str("stop requested"),
-            StopReason::GraspFailed => f.write_str("the fingers closed without reaching the grasp force"),
+            StopReason::GraspFailed => {
+                f.write_str("the fingers closed without reaching the grasp force")
+            }
         }
     }
 }

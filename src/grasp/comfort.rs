@@ -10,7 +10,10 @@ pub const JOINT_RANGE_DEG: f64 = 180.0;
 ///
 /// The coupled base joint is excluded (fixed at 90 deg, it would add a constant).
 pub fn comfort_index(q: &PlanarJoints) -> f64 {
-    q.to_deg().iter().map(|t| (t / JOINT_RANGE_DEG).powi(2)).sum()
+    q.to_deg()
+        .iter()
+        .map(|t| (t / JOINT_RANGE_DEG).powi(2))
+        .sum()
 }
 
 /// |P1 - P2| in the (x0, z0) plane, mm.
@@ -32,6 +35,8 @@ mod tests {
 
     #[test]
     fn distance_is_euclidean() {
-        assert!((contact_distance_mm(Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)) - 5.0).abs() < 1e-15);
+        assert!(
+            (contact_distance_mm(Vec2::new(0.0, 0.0), Vec2::new(3.0, 4.0)) - 5.0).abs() < 1e-15
+        );
     }
 }

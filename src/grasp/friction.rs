@@ -42,9 +42,17 @@ pub fn friction_check(p1: Vec2, n1: Vec2, p2: Vec2, n2: Vec2, mu: f64) -> Fricti
     let seg = p2 - p1;
     let alpha_rad = mu.max(0.0).atan();
     if seg.norm() <= f64::EPSILON * (p1.norm() + p2.norm() + 1.0) {
-        return FrictionCheck { beta1_rad: std::f64::consts::PI, beta2_rad: std::f64::consts::PI, alpha_rad };
+        return FrictionCheck {
+            beta1_rad: std::f64::consts::PI,
+            beta2_rad: std::f64::consts::PI,
+            alpha_rad,
+        };
     }
-    FrictionCheck { beta1_rad: angle_between(n1, seg), beta2_rad: angle_between(n2, -seg), alpha_rad }
+    FrictionCheck {
+        beta1_rad: angle_between(n1, seg),
+        beta2_rad: angle_between(n2, -seg),
+        alpha_rad,
+    }
 }
 
 #[cfg(test)]
@@ -53,7 +61,13 @@ mod tests {
 
     #[test]
     fn mu_0_4_gives_21_80_deg() {
-        let c = friction_check(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(-1.0, 0.0), 0.4);
+        let c = friction_check(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(10.0, 0.0),
+            Vec2::new(-1.0, 0.0),
+            0.4,
+        );
         assert!((c.alpha_rad.to_degrees() - 21.801_409_486_351_81).abs() < 1e-9);
         assert!(c.beta1_rad.abs() < 1e-15 && c.beta2_rad.abs() < 1e-15);
         assert!(c.holds());
@@ -62,12 +76,24 @@ mod tests {
     #[test]
     fn tilted_segment_golden() {
         // Segment (10, 3): angle atan(3/10) = 16.699 deg from both horizontal normals.
-        let c = friction_check(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(10.0, 3.0), Vec2::new(-1.0, 0.0), 0.4);
+        let c = friction_check(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(10.0, 3.0),
+            Vec2::new(-1.0, 0.0),
+            0.4,
+        );
         assert!((c.beta1_rad.to_degrees() - 16.699_244_233_993_62).abs() < 1e-9);
         assert!((c.beta2_rad.to_degrees() - 16.699_244_233_993_62).abs() < 1e-9);
         assert!(c.holds());
         // Segment (10, 5): 26.565 deg > 21.80 deg: outside the cone.
-        let c = friction_check(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(10.0, 5.0), Vec2::new(-1.0, 0.0), 0.4);
+        let c = friction_check(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(10.0, 5.0),
+            Vec2::new(-1.0, 0.0),
+            0.4,
+        );
         assert!(!c.holds());
         assert!(c.margin_rad() < 0.0);
     }

@@ -3,5 +3,5 @@
 mod axes;
 
 pub use axes::{
-    Axis, Finger, JointLimits, JointVector, NUM_AXES, PadPart, PlanarJoints, PlanarJoint,
+    Axis, Finger, JointLimits, JointVector, NUM_AXES, PadPart, PlanarJoint, PlanarJoints,
 };

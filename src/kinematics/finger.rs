@@ -111,7 +111,12 @@ fn wrap_pi(a: f64) -> f64 {
 
 /// Direct kinematics: contact point, normal and distal joint of `finger` with joints
 /// (`prox`, `dist`) and the contact at arc length `cgx_mm` on its fingertip.
-pub fn fk(finger: Finger, prox_rad: f64, dist_rad: f64, cgx_mm: f64) -> Result<Contact, FingertipError> {
+pub fn fk(
+    finger: Finger,
+    prox_rad: f64,
+    dist_rad: f64,
+    cgx_mm: f64,
+) -> Result<Contact, FingertipError> {
     let sp = surface_point(cgx_mm)?;
     let link = virtual_link(cgx_mm)?;
     let a = prox_rad + dist_rad;
@@ -144,17 +149,30 @@ pub fn ik(finger: Finger, point: Vec2, cgx_mm: f64) -> Result<IkSolution, IkErro
 }
 
 /// Inverse kinematics on the requested branch.
-pub fn ik_branch(finger: Finger, point: Vec2, cgx_mm: f64, branch: Branch) -> Result<IkSolution, IkError> {
+pub fn ik_branch(
+    finger: Finger,
+    point: Vec2,
+    cgx_mm: f64,
+    branch: Branch,
+) -> Result<IkSolution, IkError> {
     if !point.x.is_finite() || !point.y.is_finite() {
         return Err(IkError::NonFinite);
     }
-    let VirtualLink { r_mm: r, phi_rad: phi } = virtual_link(cgx_mm)?;
+    let VirtualLink {
+        r_mm: r,
+        phi_rad: phi,
+    } = virtual_link(cgx_mm)?;
     let p = to_local_point(finger, point);
     let l = PROXIMAL_LENGTH_MM;
     let d = p.norm();
     let (min, max) = ((l - r).abs(), l + r);
     if d < min - REACH_TOL_MM || d > max + REACH_TOL_MM {
-        return Err(IkError::Unreachable { finger, distance_mm: d, min_mm: min, max_mm: max });
+        return Err(IkError::Unreachable {
+            finger,
+            distance_mm: d,
+            min_mm: min,
+            max_mm: max,
+        });
     }
     let d = d.clamp(min, max);
     let rho = opposite_angle(l, r, d);
@@ -167,7 +185,11 @@ pub fn ik_branch(finger: Finger, point: Vec2, cgx_mm: f64, branch: Branch) -> Re
     let (prox, dist) = (wrap_pi(prox), wrap_pi(dist));
     for (joint, value) in [("proximal", prox), ("distal", dist)] {
         if value.abs() > PLANAR_LIMIT_RAD + LIMIT_TOL_RAD {
-            return Err(IkError::JointLimit { finger, joint, value_deg: value.to_degrees() });
+            return Err(IkError::JointLimit {
+                finger,
+                joint,
+                value_deg: value.to_degrees(),
+            });
         }
     }
     Ok(IkSolution {
@@ -211,7 +233,8 @@ mod tests {
         assert!((s.dist_rad - deg(-10.0)).abs() < 1e-12);
         // theta_dist = -20 deg is below phi - 90 deg: the other elbow.
         let c = fk(Finger::F2, deg(30.0), deg(-20.0), 25.0).unwrap_or_else(|e| panic!("{e}"));
-        let s = ik_branch(Finger::F2, c.point, 25.0, Branch::OtherElbow).unwrap_or_else(|e| panic!("{e}"));
+        let s = ik_branch(Finger::F2, c.point, 25.0, Branch::OtherElbow)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!((s.prox_rad - deg(30.0)).abs() < 1e-12);
         assert!((s.dist_rad - deg(-20.0)).abs() < 1e-12);
     }

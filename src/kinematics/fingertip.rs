@@ -71,12 +71,18 @@ pub fn surface_point(cgx_mm: f64) -> Result<SurfacePoint, FingertipError> {
     }
     let cgx = cgx_mm.clamp(0.0, CGX_MAX_MM);
     Ok(if cgx < FLAT_LENGTH_MM {
-        SurfacePoint { point: Vec2::new(FLAT_START_X3 + cgx, FLAT_Y3), normal: Vec2::new(0.0, 1.0) }
+        SurfacePoint {
+            point: Vec2::new(FLAT_START_X3 + cgx, FLAT_Y3),
+            normal: Vec2::new(0.0, 1.0),
+        }
     } else {
         let t = (cgx - FLAT_LENGTH_MM) / ARC_RADIUS_MM;
         let (s, c) = t.sin_cos();
         SurfacePoint {
-            point: Vec2::new(ARC_CENTER_X3 + ARC_RADIUS_MM * s, ARC_CENTER_Y3 + ARC_RADIUS_MM * c),
+            point: Vec2::new(
+                ARC_CENTER_X3 + ARC_RADIUS_MM * s,
+                ARC_CENTER_Y3 + ARC_RADIUS_MM * c,
+            ),
             normal: Vec2::new(s, c),
         }
     })
@@ -85,7 +91,10 @@ pub fn surface_point(cgx_mm: f64) -> Result<SurfacePoint, FingertipError> {
 /// The virtual link (r, phi) of the contact at `cgx`.
 pub fn virtual_link(cgx_mm: f64) -> Result<VirtualLink, FingertipError> {
     let p = surface_point(cgx_mm)?.point;
-    Ok(VirtualLink { r_mm: p.norm(), phi_rad: p.x.atan2(p.y) })
+    Ok(VirtualLink {
+        r_mm: p.norm(),
+        phi_rad: p.x.atan2(p.y),
+    })
 }
 
 /// The surface point closest to `p` (distal frame, mm): the inverse of [`surface_point`] for
@@ -102,13 +111,17 @@ pub fn project_onto_surface(p: Vec2) -> SurfaceProjection {
     let best = [flat_cgx, arc_cgx]
         .into_iter()
         .map(|cgx| {
-            let sp = surface_point(cgx).unwrap_or_else(|_| unreachable!("clamped cgx is on the surface"));
+            let sp = surface_point(cgx)
+                .unwrap_or_else(|_| unreachable!("clamped cgx is on the surface"));
             (cgx, sp, (p - sp.point).norm())
         })
-        .fold(None, |acc: Option<(f64, SurfacePoint, f64)>, cand| match acc {
-            Some(a) if a.2 <= cand.2 => Some(a),
-            _ => Some(cand),
-        })
+        .fold(
+            None,
+            |acc: Option<(f64, SurfacePoint, f64)>, cand| match acc {
+                Some(a) if a.2 <= cand.2 => Some(a),
+                _ => Some(cand),
+            },
+        )
         .unwrap_or_else(|| unreachable!("two candidates"));
     let (cgx, sp, dist) = best;
     let side = (p - sp.point).dot(&sp.normal);
@@ -161,7 +174,11 @@ mod tests {
             let cgx = CGX_MAX_MM * f64::from(i) / 100.0;
             let s = surface_point(cgx).unwrap_or_else(|e| panic!("{e}"));
             let outside = project_onto_surface(s.point + s.normal * 0.7);
-            assert!((outside.cgx_mm - cgx).abs() < 1e-9, "{cgx} -> {}", outside.cgx_mm);
+            assert!(
+                (outside.cgx_mm - cgx).abs() < 1e-9,
+                "{cgx} -> {}",
+                outside.cgx_mm
+            );
             assert!((outside.signed_distance_mm - 0.7).abs() < 1e-9);
             let inside = project_onto_surface(s.point - s.normal * 0.3);
             assert!((inside.cgx_mm - cgx).abs() < 1e-9);

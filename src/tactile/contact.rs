@@ -19,7 +19,11 @@ pub struct ContactExtraction {
 
 impl Default for ContactExtraction {
     fn default() -> Self {
-        ContactExtraction { threshold: 10, newtons_per_count: 0.001, min_cells: 1 }
+        ContactExtraction {
+            threshold: 10,
+            newtons_per_count: 0.001,
+            min_cells: 1,
+        }
     }
 }
 
@@ -46,7 +50,11 @@ pub struct PadContact {
 /// weighted by the value above threshold, so a single saturated cell or a uniform patch both
 /// land on their geometric centre. Without a contact, `in_contact` is false and the position
 /// fields are 0.
-pub fn extract_contact(frame: &TactileFrame, m: &MatrixLayout, p: &ContactExtraction) -> PadContact {
+pub fn extract_contact(
+    frame: &TactileFrame,
+    m: &MatrixLayout,
+    p: &ContactExtraction,
+) -> PadContact {
     let cells = frame.matrix(m);
     let (mut w_sum, mut wx, mut wy, mut counts, mut n) = (0.0f64, 0.0, 0.0, 0.0, 0usize);
     for row in 0..m.cells_y {
@@ -64,7 +72,10 @@ pub fn extract_contact(frame: &TactileFrame, m: &MatrixLayout, p: &ContactExtrac
         }
     }
     if n < p.min_cells.max(1) || w_sum <= 0.0 {
-        return PadContact { cells: n, ..PadContact::default() };
+        return PadContact {
+            cells: n,
+            ..PadContact::default()
+        };
     }
     PadContact {
         in_contact: true,
@@ -86,7 +97,11 @@ mod tests {
 
     #[test]
     fn empty_frame_has_no_contact() {
-        let c = extract_contact(&TactileFrame::default(), &distal(), &ContactExtraction::default());
+        let c = extract_contact(
+            &TactileFrame::default(),
+            &distal(),
+            &ContactExtraction::default(),
+        );
         assert!(!c.in_contact);
         assert_eq!(c.force_n, 0.0);
     }
@@ -102,7 +117,11 @@ mod tests {
                 f.matrix_mut(&m)[row * CELLS_X + col] = 1000;
             }
         }
-        let p = ContactExtraction { threshold: 10, newtons_per_count: 0.002, min_cells: 1 };
+        let p = ContactExtraction {
+            threshold: 10,
+            newtons_per_count: 0.002,
+            min_cells: 1,
+        };
         let c = extract_contact(&f, &m, &p);
         assert!(c.in_contact);
         assert!((c.cgx_mm - 18.7).abs() < 1e-9, "{}", c.cgx_mm);

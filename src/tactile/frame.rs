@@ -35,7 +35,10 @@ pub enum TactileFrameError {
 
 impl Default for TactileFrame {
     fn default() -> Self {
-        TactileFrame { timestamp_ms: 0, cells: [0; CELLS_PER_FRAME] }
+        TactileFrame {
+            timestamp_ms: 0,
+            cells: [0; CELLS_PER_FRAME],
+        }
     }
 }
 
@@ -51,7 +54,10 @@ impl TactileFrame {
         if let Some((cell, &value)) = cells.iter().enumerate().find(|(_, v)| **v > MAX_VALUE) {
             return Err(TactileFrameError::ValueOutOfRange { cell, value });
         }
-        let mut out = TactileFrame { timestamp_ms, cells: [0; CELLS_PER_FRAME] };
+        let mut out = TactileFrame {
+            timestamp_ms,
+            cells: [0; CELLS_PER_FRAME],
+        };
         out.cells.copy_from_slice(cells);
         Ok(out)
     }
@@ -86,7 +92,10 @@ mod tests {
         cells[7] = 4096;
         assert!(matches!(
             TactileFrame::from_cells(0, &cells),
-            Err(TactileFrameError::ValueOutOfRange { cell: 7, value: 4096 })
+            Err(TactileFrameError::ValueOutOfRange {
+                cell: 7,
+                value: 4096
+            })
         ));
     }
 

@@ -48,14 +48,27 @@ impl MatrixLayout {
             return None;
         }
         let finger = index / 2;
-        let part = if index % 2 == 0 { PadPart::Proximal } else { PadPart::Distal };
+        let part = if index % 2 == 0 {
+            PadPart::Proximal
+        } else {
+            PadPart::Distal
+        };
         let cells_y = match part {
             PadPart::Proximal => PROXIMAL_CELLS_Y,
             PadPart::Distal => DISTAL_CELLS_Y,
         };
         let offset = finger * CELLS_X * (PROXIMAL_CELLS_Y + DISTAL_CELLS_Y)
-            + if index % 2 == 1 { CELLS_X * PROXIMAL_CELLS_Y } else { 0 };
-        Some(MatrixLayout { index, part, cells_y, offset })
+            + if index % 2 == 1 {
+                CELLS_X * PROXIMAL_CELLS_Y
+            } else {
+                0
+            };
+        Some(MatrixLayout {
+            index,
+            part,
+            cells_y,
+            offset,
+        })
     }
 
     /// All six matrices in frame order.

@@ -7,6 +7,6 @@ mod layout;
 pub use contact::{ContactExtraction, PadContact, extract_contact};
 pub use frame::{TactileFrame, TactileFrameError};
 pub use layout::{
-    CELLS_PER_FRAME, DISTAL_CELLS_Y, MATRIX_COUNT, MatrixLayout, PROXIMAL_CELLS_Y, TEXEL_MM,
-    CELLS_X, MAX_VALUE,
+    CELLS_PER_FRAME, CELLS_X, DISTAL_CELLS_Y, MATRIX_COUNT, MAX_VALUE, MatrixLayout,
+    PROXIMAL_CELLS_Y, TEXEL_MM,
 };

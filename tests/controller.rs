@@ -1,0 +1,392 @@
+//! The controller driven tick by tick by a kinematic stand-in (a stiff hand and an ideal
+//! circle between the pads), and synthetic observations built for each stop reason.
+
+mod support;
+
+use sdh2_testbed::controller::{
+    Controller, ControllerParams, Event, ForceAction, Observation, StepInput, StepRecord,
+    StopReason, plan_step,
+};
+use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
+use sdh2_testbed::kinematics::Vec2;
+use sdh2_testbed::tactile::PadContact;
+use support::rolling_circle::RollingCircle;
+
+struct Log {
+    records: Vec<StepRecord>,
+    stop: Option<StopReason>,
+    grasped: bool,
+    final_targets: JointVector,
+}
+
+fn params() -> ControllerParams {
+    ControllerParams {
+        open_deg: [-10.0, 10.0, -10.0, 10.0],
+        close_step_deg: [0.05, 0.0, 0.05, 0.0],
+        desired_force_n: 2.0,
+        min_force_n: 1.0,
+        max_force_n: 3.5,
+        max_steps: 400,
+        ..ControllerParams::default()
+    }
+}
+
+fn circle() -> RollingCircle {
+    RollingCircle::new(22.0, Vec2::new(33.0, 125.0), 2.0, JointVector::ZERO)
+}
+
+/// Drive the controller; `hook` may change the world or the controller before each tick.
+fn drive(
+    c: &mut Controller,
+    w: &mut RollingCircle,
+    max_ticks: usize,
+    mut hook: impl FnMut(usize, &mut Controller, &mut RollingCircle, &[StepRecord]),
+) -> Log {
+    let mut log = Log {
+        records: Vec::new(),
+        stop: None,
+        grasped: false,
+        final_targets: JointVector::ZERO,
+    };
+    for tick in 0..max_ticks {
+        hook(tick, c, w, &log.records);
+        let cmd = c.update(&w.observe());
+        for e in &cmd.events {
+            match e {
+                Event::StepAccepted(r) => log.records.push(*r),
+                Event::Stopped(r) => log.stop = Some(*r),
+                Event::Grasped { .. } => log.grasped = true,
+                Event::Opened => {}
+            }
+        }
+        w.command(&cmd.targets);
+        log.final_targets = cmd.targets;
+        if log.stop.is_some() {
+            break;
+        }
+    }
+    log
+}
+
+fn controller(p: ControllerParams) -> Controller {
+    Controller::new(p).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn rolling_circle_run_improves_comfort_and_alternates_roles() {
+    let mut c = controller(params());
+    let mut w = circle();
+    let log = drive(&mut c, &mut w, 200_000, |_, _, _, _| {});
+    assert!(log.grasped, "the grasp phase must end");
+    let n = log.records.len();
+    assert!(n > 20, "only {n} steps, stop {:?}", log.stop);
+    let qc: Vec<f64> = log.records.iter().map(|r| r.qc).collect();
+    for w in qc.windows(2) {
+        assert!(
+            w[1] <= w[0],
+            "Qc rose over accepted steps: {} -> {}",
+            w[0],
+            w[1]
+        );
+    }
+    assert!(qc[n - 1] < 0.5 * qc[0], "Qc {} -> {}", qc[0], qc[n - 1]);
+    // Roles alternate: from an even step k, f1's targets moved toward 0 by at most 0.5 deg
+    // per joint; from an odd one, f2's did.
+    for pair in log.records.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let ind = if a.k % 2 == 0 { [0, 1] } else { [2, 3] };
+        for j in ind {
+            let (from, to) = (a.targets_deg[j], b.targets_deg[j]);
+            let moved = from.abs() - to.abs();
+            assert!(
+                moved >= -1e-9 && moved <= 0.5 + 1e-9,
+                "step {}: joint {j} {from} -> {to}",
+                a.k
+            );
+            assert!(from * to >= -1e-12, "joint {j} crossed 0: {from} -> {to}");
+        }
+    }
+    // The object stays held: both pads report contact at every accepted step.
+    assert!(
+        log.records
+            .iter()
+            .all(|r| r.pad_force_n.iter().all(|&f| f > 0.0))
+    );
+    assert!(log.stop.is_some());
+}
+
+#[test]
+fn force_regulation_fires_in_both_directions() {
+    // Raise Fmin above the held force: the controller must squeeze (d shrinks by lambda,
+    // force rises); then drop Fmax below it: it must release (d grows, force falls).
+    // Releasing opens the fingers and may raise Qc; the quality stop is relaxed here so that
+    // this test isolates force regulation.
+    let mut c = controller(ControllerParams {
+        qc_tolerance: 1.0,
+        ..params()
+    });
+    let mut w = circle();
+    let mut phase = 0;
+    let log = drive(&mut c, &mut w, 200_000, |_, c, _, rec| {
+        let Some(last) = rec.last() else { return };
+        if phase == 0 && last.k >= 4 {
+            let p = ControllerParams {
+                min_force_n: 5.0,
+                max_force_n: 9.0,
+                ..c.params().clone()
+            };
+            c.set_params(p).unwrap_or_else(|e| panic!("{e}"));
+            phase = 1;
+        } else if phase == 1 && last.grasp_force_n > 5.0 {
+            let p = ControllerParams {
+                min_force_n: 0.5,
+                max_force_n: 1.5,
+                max_steps: last.k + 12,
+                ..c.params().clone()
+            };
+            c.set_params(p).unwrap_or_else(|e| panic!("{e}"));
+            phase = 2;
+        }
+    });
+    assert_eq!(
+        phase, 2,
+        "the squeeze never raised the force above 5 N: {:?}",
+        log.stop
+    );
+    let d: Vec<(f64, f64)> = log
+        .records
+        .iter()
+        .map(|r| (r.commanded_distance_mm, r.grasp_force_n))
+        .collect();
+    let squeezes = d
+        .windows(2)
+        .filter(|w| (w[1].0 - w[0].0 + 1.0).abs() < 1e-9)
+        .count();
+    let releases = d
+        .windows(2)
+        .filter(|w| (w[1].0 - w[0].0 - 1.0).abs() < 1e-9)
+        .count();
+    assert!(
+        squeezes >= 1 && releases >= 1,
+        "squeezes {squeezes}, releases {releases}, stop {:?}: {d:?}",
+        log.stop
+    );
+    let last = log.records.last().unwrap_or_else(|| unreachable!());
+    assert!(
+        last.grasp_force_n < 5.0,
+        "release did not lower the force: {}",
+        last.grasp_force_n
+    );
+}
+
+#[test]
+fn step_limit_stops_with_its_reason() {
+    let mut c = controller(ControllerParams {
+        max_steps: 5,
+        ..params()
+    });
+    let mut w = circle();
+    let log = drive(&mut c, &mut w, 200_000, |_, _, _, _| {});
+    assert_eq!(log.stop, Some(StopReason::StepLimit { steps: 5 }));
+    assert_eq!(log.records.len(), 6); // steps 0..=5
+}
+
+#[test]
+fn stop_request_ends_at_the_next_step() {
+    let mut c = controller(params());
+    let mut w = circle();
+    let log = drive(&mut c, &mut w, 200_000, |_, c, _, rec| {
+        if rec.len() == 8 {
+            c.request_stop();
+        }
+    });
+    assert_eq!(log.stop, Some(StopReason::StopRequested));
+    assert_eq!(log.records.len(), 9);
+}
+
+#[test]
+fn losing_a_pad_contact_stops_with_contact_lost() {
+    let mut c = controller(params());
+    let mut w = circle();
+    let log = drive(&mut c, &mut w, 200_000, |_, _, w, rec| {
+        if rec.len() == 3 {
+            w.pad2_alive = false;
+        }
+    });
+    assert_eq!(
+        log.stop,
+        Some(StopReason::ContactLost { finger: Finger::F2 })
+    );
+}
+
+#[test]
+fn no_object_means_grasp_failed() {
+    let mut c = controller(params());
+    let mut w = circle();
+    w.present = false;
+    let log = drive(&mut c, &mut w, 200_000, |_, _, _, _| {});
+    assert_eq!(log.stop, Some(StopReason::GraspFailed));
+    assert!(log.records.is_empty());
+}
+
+#[test]
+fn zero_friction_stops_on_the_friction_limit() {
+    let mut c = controller(ControllerParams {
+        mu: 0.0,
+        ..params()
+    });
+    let mut w = circle();
+    let log = drive(&mut c, &mut w, 200_000, |_, _, _, _| {});
+    assert!(
+        matches!(log.stop, Some(StopReason::FrictionLimit { alpha_deg, .. }) if alpha_deg == 0.0),
+        "{:?}",
+        log.stop
+    );
+    assert_eq!(log.records.len(), 1);
+}
+
+/// A hand that never moves: the observation is fixed, only the commanded state evolves.
+fn frozen_observation(q_deg: [f64; 4], cgx: [f64; 2], force: f64) -> Observation {
+    let pad = |cgx_mm| PadContact {
+        in_contact: true,
+        cgx_mm,
+        cgy_mm: 0.0,
+        force_n: force,
+        area_mm2: 11.56,
+        cells: 1,
+    };
+    Observation {
+        joints: JointVector::ZERO.with_planar(PlanarJoints::from_deg(q_deg)),
+        pads: [pad(cgx[0]), pad(cgx[1])],
+    }
+}
+
+/// Get a controller past the grasp phase with a frozen observation.
+fn grasped(p: ControllerParams, obs: &Observation) -> Controller {
+    let open = frozen_observation(p.open_deg, [10.0, 10.0], 0.0);
+    let mut c = controller(p);
+    c.update(&open); // opened
+    c.update(obs); // grasped (force >= Fd)
+    c
+}
+
+#[test]
+fn growing_distance_ends_unreachable() {
+    // Force always above Fmax, lambda 20 mm, no step bound: d grows until the follower's
+    // expected contact leaves its workspace.
+    let p = ControllerParams {
+        lambda_mm: 20.0,
+        max_follower_step_deg: 90.0,
+        mu: 10.0,
+        ..params()
+    };
+    let obs = frozen_observation([20.0, 10.0, 20.0, 10.0], [10.0, 10.0], 10.0);
+    let mut c = grasped(p, &obs);
+    let mut stop = None;
+    for _ in 0..10_000 {
+        if let Some(Event::Stopped(r)) = c.update(&obs).events.last() {
+            stop = Some(*r);
+            break;
+        }
+    }
+    assert!(
+        matches!(stop, Some(StopReason::UnreachableContact { .. })),
+        "{stop:?}"
+    );
+}
+
+#[test]
+fn worsened_quality_rolls_back_to_the_previous_contacts() {
+    let p = params();
+    let good = frozen_observation([20.0, 10.0, 20.0, 10.0], [10.0, 10.0], 2.0);
+    let mut c = grasped(p, &good);
+    let mut first_targets = None;
+    for _ in 0..200 {
+        let cmd = c.update(&good);
+        if cmd
+            .events
+            .iter()
+            .any(|e| matches!(e, Event::StepAccepted(r) if r.k == 0))
+        {
+            first_targets = Some(cmd.targets);
+            break;
+        }
+    }
+    let step0 = first_targets.unwrap_or_else(|| panic!("step 0 never accepted"));
+    // Now the hand reports joints further from 0: Qc worsens at the next step.
+    let worse = frozen_observation([25.0, 10.0, 20.0, 10.0], [10.0, 10.0], 2.0);
+    let mut stop = None;
+    for _ in 0..500 {
+        let cmd = c.update(&worse);
+        if let Some(Event::Stopped(r)) = cmd.events.last() {
+            stop = Some((*r, cmd.targets));
+            break;
+        }
+    }
+    let (reason, targets) = stop.unwrap_or_else(|| panic!("no stop"));
+    assert!(
+        matches!(reason, StopReason::QualityWorsened { qc, previous_qc } if qc > previous_qc),
+        "{reason:?}"
+    );
+    // Step 0's accepted command was planned from step 0's targets; the roll-back returns to
+    // the commanded joints of step 0, i.e. the grasp targets, not the planned step-1 ones.
+    assert_ne!(targets, step0);
+    let grasp_targets = c.full_targets(&PlanarJoints::from_deg(params().open_deg));
+    assert_eq!(targets, grasp_targets);
+}
+
+/// The known hazard: with the distal joint nearly straight (rho near 180 deg) a 1 mm change of
+/// the contact distance needs several degrees of follower motion. The step bound stops it;
+/// the same move away from the singular pose is small.
+#[test]
+fn near_singular_follower_is_stopped_by_the_step_bound() {
+    let p = ControllerParams::default();
+    // f2 is the follower at k = 0. cgx = 16 gives phi = 65.9 deg, so theta6 = -23.5 deg puts
+    // rho = 90 + 65.9 + 23.5 = 179.4 deg.
+    let singular = StepInput {
+        k: 0,
+        commanded: PlanarJoints::from_deg([30.0, -10.0, 30.0, -23.5]),
+        cgx_mm: [16.0, 16.0],
+        grasp_force_n: 0.5, // below Fmin: squeeze by lambda = 1 mm
+        commanded_distance_mm: 0.0,
+    };
+    let d0 = {
+        use sdh2_testbed::kinematics::fk;
+        let q = singular.commanded;
+        let (a, b) = q.finger(Finger::F1);
+        let (e, f) = q.finger(Finger::F2);
+        let p1 = fk(Finger::F1, a, b, 16.0)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .point;
+        let p2 = fk(Finger::F2, e, f, 16.0)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .point;
+        (p1 - p2).norm()
+    };
+    let singular = StepInput {
+        commanded_distance_mm: d0,
+        ..singular
+    };
+    match plan_step(&p, &singular) {
+        Err(StopReason::FollowerStepTooLarge {
+            finger,
+            step_deg,
+            max_deg,
+        }) => {
+            assert_eq!(finger, Finger::F2);
+            assert!(step_deg > max_deg && max_deg == 3.0, "{step_deg}");
+        }
+        other => panic!("expected the step bound to fire, got {other:?}"),
+    }
+    // Without the bound, the same plan asks for a multi-degree follower move for 1 mm.
+    let loose = ControllerParams {
+        max_follower_step_deg: 90.0,
+        mu: 10.0,
+        ..p.clone()
+    };
+    if let Ok(plan) = plan_step(&loose, &singular) {
+        assert_eq!(plan.force_action, ForceAction::Squeeze);
+        let moved = (plan.targets.to_deg()[3] - singular.commanded.to_deg()[3]).abs();
+        assert!(moved > 3.0, "{moved}");
+    }
+}
