@@ -9,6 +9,7 @@
 pub mod backend;
 pub mod hand;
 pub mod kinematics;
+pub mod sim;
 pub mod tactile;
 pub mod controller;
 pub mod grasp;

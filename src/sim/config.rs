@@ -1,0 +1,573 @@
+//! Typed, validated options of the simulated hand: physics, object, tactile pads.
+//!
+//! Every struct here is embedded as a TOML table in scenario files, so all of them reject
+//! unknown fields and carry their unit in every field name. [`SimConfig::validate`] names the
+//! offending field in its error (`object.mass_kg must be positive and finite, got -1`).
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A configuration value the simulator refuses.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimConfigError {
+    /// One field is out of its admissible range.
+    #[error("{field} {requirement}, got {value}")]
+    OutOfRange {
+        /// Dotted path of the field, e.g. `object.mass_kg`.
+        field: String,
+        /// What the field must satisfy, e.g. "must be positive and finite".
+        requirement: &'static str,
+        /// The value found, formatted.
+        value: String,
+    },
+}
+
+fn bad(
+    field: impl Into<String>,
+    requirement: &'static str,
+    value: impl ToString,
+) -> SimConfigError {
+    SimConfigError::OutOfRange {
+        field: field.into(),
+        requirement,
+        value: value.to_string(),
+    }
+}
+
+/// `value` must be finite and inside `[lo, hi]` (with `lo > 0` this also means positive).
+fn check_range(
+    field: &str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    requirement: &'static str,
+) -> Result<(), SimConfigError> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(bad(field, requirement, value))
+    }
+}
+
+fn check_positive(field: &str, value: f64, hi: f64) -> Result<(), SimConfigError> {
+    if value.is_finite() && value > 0.0 && value <= hi {
+        Ok(())
+    } else {
+        Err(bad(
+            field,
+            "must be positive and finite (and not absurdly large)",
+            value,
+        ))
+    }
+}
+
+/// Everything the simulated SDH2 needs. `Default` is a 30 mm cylinder held between the two
+/// opposed fingers, gravity along -z0 (fingers pointing up), thumb parked.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimConfig {
+    /// Solver, motors and the object-release rule.
+    pub physics: PhysicsOptions,
+    /// The manipulated object.
+    pub object: ObjectSpec,
+    /// The tactile-pad model.
+    pub tactile: TactileOptions,
+    /// Gravity in the paper's world frame (x0 from f1 toward f2, z0 along the stretched
+    /// fingers), m/s^2. Acts from t = 0; see [`PhysicsOptions::object_release_force_n`].
+    pub gravity_m_s2: [f64; 3],
+    /// Seed of the tactile noise (the physics itself is deterministic).
+    pub seed: u64,
+    /// Initial joint angles of the 7 SDH axes in firmware order, degrees. Axis 0 should be 90
+    /// (the opposed-finger configuration of the paper).
+    pub initial_joints_deg: [f64; 7],
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            physics: PhysicsOptions::default(),
+            object: ObjectSpec::default(),
+            tactile: TactileOptions::default(),
+            gravity_m_s2: [0.0, 0.0, -9.81],
+            seed: 1,
+            // Wide open, thumb folded back out of the way.
+            initial_joints_deg: [90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0],
+        }
+    }
+}
+
+impl SimConfig {
+    /// Check every field; the error names the first offending one.
+    pub fn validate(&self) -> Result<(), SimConfigError> {
+        self.physics.validate()?;
+        self.object.validate()?;
+        self.tactile.validate()?;
+        for (i, g) in self.gravity_m_s2.iter().enumerate() {
+            check_range(
+                &format!("gravity_m_s2[{i}]"),
+                *g,
+                -100.0,
+                100.0,
+                "must be finite and within +-100 m/s^2",
+            )?;
+        }
+        let lower = [0.0, -90.0, -90.0, -90.0, -90.0, -90.0, -90.0];
+        for (i, q) in self.initial_joints_deg.iter().enumerate() {
+            check_range(
+                &format!("initial_joints_deg[{i}]"),
+                *q,
+                lower[i],
+                90.0,
+                "must be finite and inside the SDH2 joint limits (axis 0: 0..90, others -90..90 deg)",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Gains and limits of one kind of joint motor (force-based position servo).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorOptions {
+    /// Torque per radian of position error, N*m/rad.
+    pub stiffness_nm_per_rad: f64,
+    /// Torque per rad/s of velocity error, N*m*s/rad.
+    pub damping_nm_s_per_rad: f64,
+    /// Actuator torque limit, N*m.
+    pub max_torque_nm: f64,
+    /// Fastest the servo target moves toward a commanded position, deg/s.
+    pub velocity_limit_deg_s: f64,
+}
+
+impl MotorOptions {
+    fn validate(&self, prefix: &str) -> Result<(), SimConfigError> {
+        check_positive(
+            &format!("{prefix}.stiffness_nm_per_rad"),
+            self.stiffness_nm_per_rad,
+            1e4,
+        )?;
+        check_range(
+            &format!("{prefix}.damping_nm_s_per_rad"),
+            self.damping_nm_s_per_rad,
+            0.0,
+            1e3,
+            "must be finite and within 0..1000",
+        )?;
+        check_positive(&format!("{prefix}.max_torque_nm"), self.max_torque_nm, 1e3)?;
+        check_positive(
+            &format!("{prefix}.velocity_limit_deg_s"),
+            self.velocity_limit_deg_s,
+            1e4,
+        )
+    }
+}
+
+/// Solver settings, motors and the rule that lets go of the object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsOptions {
+    /// Physics step, s. `advance` runs an integer number of these.
+    pub dt_s: f64,
+    /// Solver substeps per step (rapier's `num_solver_iterations`).
+    pub substeps: usize,
+    /// Axis 0 (shared base rotation).
+    pub base_motor: MotorOptions,
+    /// Proximal axes 1, 3, 5.
+    pub proximal_motor: MotorOptions,
+    /// Distal axes 2, 4, 6.
+    pub distal_motor: MotorOptions,
+    /// The object is a fixture (kinematic, it cannot fall) until the solver normal force on
+    /// f1's pads and on f2's pads both reach this value, then it becomes dynamic for good.
+    /// 0 makes it dynamic from t = 0. N.
+    pub object_release_force_n: f64,
+    /// Penetration the contact solver leaves uncorrected (rapier's allowed linear error), mm.
+    pub allowed_penetration_mm: f64,
+    /// Angular velocity damping of the object, 1/s (0 = none). Point contacts have no twist
+    /// friction in rapier; a little damping keeps a pinched object from spinning freely.
+    pub object_angular_damping_per_s: f64,
+}
+
+impl Default for PhysicsOptions {
+    fn default() -> Self {
+        PhysicsOptions {
+            dt_s: 0.002,
+            substeps: 4,
+            // Velocity limits: SDHLibrary defaults before `vlim` (80 / 100 / 100 deg/s);
+            // torque limits from the SDH2 data sheet (2.1 / 1.4 N*m).
+            base_motor: MotorOptions {
+                stiffness_nm_per_rad: 200.0,
+                damping_nm_s_per_rad: 0.5,
+                max_torque_nm: 2.1,
+                velocity_limit_deg_s: 80.0,
+            },
+            proximal_motor: MotorOptions {
+                stiffness_nm_per_rad: 5.0,
+                damping_nm_s_per_rad: 0.15,
+                max_torque_nm: 2.1,
+                velocity_limit_deg_s: 100.0,
+            },
+            distal_motor: MotorOptions {
+                stiffness_nm_per_rad: 3.0,
+                damping_nm_s_per_rad: 0.05,
+                max_torque_nm: 1.4,
+                velocity_limit_deg_s: 100.0,
+            },
+            object_release_force_n: 0.5,
+            allowed_penetration_mm: 0.1,
+            object_angular_damping_per_s: 0.5,
+        }
+    }
+}
+
+impl PhysicsOptions {
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), SimConfigError> {
+        check_range(
+            "physics.dt_s",
+            self.dt_s,
+            1e-5,
+            0.02,
+            "must be finite and within 1e-5..0.02 s",
+        )?;
+        if !(1..=64).contains(&self.substeps) {
+            return Err(bad(
+                "physics.substeps",
+                "must be within 1..64",
+                self.substeps,
+            ));
+        }
+        self.base_motor.validate("physics.base_motor")?;
+        self.proximal_motor.validate("physics.proximal_motor")?;
+        self.distal_motor.validate("physics.distal_motor")?;
+        check_range(
+            "physics.object_release_force_n",
+            self.object_release_force_n,
+            0.0,
+            100.0,
+            "must be finite and within 0..100 N",
+        )?;
+        check_range(
+            "physics.allowed_penetration_mm",
+            self.allowed_penetration_mm,
+            0.0,
+            5.0,
+            "must be finite and within 0..5 mm",
+        )?;
+        check_range(
+            "physics.object_angular_damping_per_s",
+            self.object_angular_damping_per_s,
+            0.0,
+            1e3,
+            "must be finite and within 0..1000",
+        )
+    }
+}
+
+/// Shape of the manipulated object, in its own frame (see [`ObjectSpec`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObjectShape {
+    /// A circular cylinder with its axis along the object's local y (with zero orientation:
+    /// across the pads, perpendicular to the fingers' plane).
+    Cylinder {
+        /// Radius, mm.
+        radius_mm: f64,
+        /// Length along the axis, mm.
+        length_mm: f64,
+    },
+    /// An ellipsoid with semi-axes along local x, y, z. parry has no exact ellipsoid: this is
+    /// the convex hull of points on it, `facet_deg` apart in both latitude and longitude.
+    Ellipsoid {
+        /// Semi-axes (x, y, z), mm.
+        semi_axes_mm: [f64; 3],
+        /// Angular spacing of the hull's vertices, deg (smaller = smoother normals).
+        facet_deg: f64,
+    },
+    /// The two-curvature body: a prism along local y whose cross-section in the fingers'
+    /// plane is the convex hull of two circles (radius `radius_a_mm` at the object origin,
+    /// `radius_b_mm` at `center_distance_mm` along local +z). Its sides have two different
+    /// curvatures joined by flat tangent strips, so rolling it along the pads changes the
+    /// contact curvature as in the paper's third object. Chosen because it is convex (rapier
+    /// handles it as one hull) and every dimension has a plain meaning.
+    TwoCurvature {
+        /// Radius of the circle at the origin, mm.
+        radius_a_mm: f64,
+        /// Radius of the other circle, mm.
+        radius_b_mm: f64,
+        /// Distance between the two circle centres along local z, mm.
+        center_distance_mm: f64,
+        /// Length along local y, mm.
+        length_mm: f64,
+        /// Angular spacing of the hull's vertices around each circle, deg.
+        facet_deg: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius, mm.
+        radius_mm: f64,
+    },
+    /// A box with its edges along the local axes.
+    Box {
+        /// Edge lengths (x, y, z), mm.
+        size_mm: [f64; 3],
+    },
+}
+
+impl ObjectShape {
+    fn validate(&self) -> Result<(), SimConfigError> {
+        const MAX_MM: f64 = 500.0;
+        let facet = |deg: f64| {
+            check_range(
+                "object.shape.facet_deg",
+                deg,
+                0.5,
+                30.0,
+                "must be within 0.5..30 deg",
+            )
+        };
+        match *self {
+            ObjectShape::Cylinder {
+                radius_mm,
+                length_mm,
+            } => {
+                check_positive("object.shape.radius_mm", radius_mm, MAX_MM)?;
+                check_positive("object.shape.length_mm", length_mm, MAX_MM)
+            }
+            ObjectShape::Ellipsoid {
+                semi_axes_mm,
+                facet_deg,
+            } => {
+                for (i, a) in semi_axes_mm.iter().enumerate() {
+                    check_positive(&format!("object.shape.semi_axes_mm[{i}]"), *a, MAX_MM)?;
+                }
+                facet(facet_deg)
+            }
+            ObjectShape::TwoCurvature {
+                radius_a_mm,
+                radius_b_mm,
+                center_distance_mm,
+                length_mm,
+                facet_deg,
+            } => {
+                check_positive("object.shape.radius_a_mm", radius_a_mm, MAX_MM)?;
+                check_positive("object.shape.radius_b_mm", radius_b_mm, MAX_MM)?;
+                check_positive("object.shape.length_mm", length_mm, MAX_MM)?;
+                check_range(
+                    "object.shape.center_distance_mm",
+                    center_distance_mm,
+                    0.0,
+                    MAX_MM,
+                    "must be finite and within 0..500 mm",
+                )?;
+                facet(facet_deg)
+            }
+            ObjectShape::Sphere { radius_mm } => {
+                check_positive("object.shape.radius_mm", radius_mm, MAX_MM)
+            }
+            ObjectShape::Box { size_mm } => {
+                for (i, a) in size_mm.iter().enumerate() {
+                    check_positive(&format!("object.shape.size_mm[{i}]"), *a, MAX_MM)?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The manipulated object: shape, mass, friction and initial pose in the paper's world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Shape and dimensions.
+    pub shape: ObjectShape,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Coulomb friction coefficient of the pad/object pair (used on both sides).
+    pub friction: f64,
+    /// Initial position of the object frame's origin in the paper's world frame, mm.
+    pub position_mm: [f64; 3],
+    /// Initial orientation: roll, pitch, yaw about the world x0, y0, z0 axes (applied in that
+    /// order, URDF convention), deg.
+    pub orientation_rpy_deg: [f64; 3],
+}
+
+impl Default for ObjectSpec {
+    fn default() -> Self {
+        ObjectSpec {
+            shape: ObjectShape::Cylinder {
+                radius_mm: 15.0,
+                length_mm: 60.0,
+            },
+            mass_kg: 0.05,
+            friction: 0.7,
+            position_mm: [33.0, 0.0, 112.0],
+            orientation_rpy_deg: [0.0; 3],
+        }
+    }
+}
+
+impl ObjectSpec {
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), SimConfigError> {
+        self.shape.validate()?;
+        check_positive("object.mass_kg", self.mass_kg, 20.0)?;
+        check_range(
+            "object.friction",
+            self.friction,
+            0.0,
+            5.0,
+            "must be finite and within 0..5",
+        )?;
+        for (i, p) in self.position_mm.iter().enumerate() {
+            check_range(
+                &format!("object.position_mm[{i}]"),
+                *p,
+                -1000.0,
+                1000.0,
+                "must be finite and within +-1000 mm",
+            )?;
+        }
+        for (i, a) in self.orientation_rpy_deg.iter().enumerate() {
+            check_range(
+                &format!("object.orientation_rpy_deg[{i}]"),
+                *a,
+                -360.0,
+                360.0,
+                "must be finite and within +-360 deg",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// How one solver contact's force is spread over the texels around it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatchKernel {
+    /// Degree-1 B-spline (tent): up to 2 x 2 texels per contact.
+    Bilinear,
+    /// Degree-2 B-spline: up to 3 x 3 texels per contact.
+    Quadratic,
+    /// Degree-3 B-spline: up to 4 x 4 texels per contact.
+    Cubic,
+}
+
+/// The tactile-pad model: sensitivity, threshold, noise and frame rate.
+///
+/// The patch model spreads each solver contact's normal force over the texels with a
+/// separable B-spline kernel on the texel grid. B-splines sum to one and reproduce linear
+/// functions on a uniform grid, so a contact away from the pad edges is read back by
+/// `tactile::extract_contact` at exactly its position and force (before threshold, noise and
+/// 12-bit quantisation).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TactileOptions {
+    /// Calibration: newtons per count (use the same value in `ContactExtraction`).
+    pub newtons_per_count: f64,
+    /// Cells at or below this many counts read 0.
+    pub threshold_counts: u16,
+    /// Standard deviation of the Gaussian noise added to every active cell, counts.
+    pub noise_std_counts: f64,
+    /// Rate at which new frames appear; frames are held in between, Hz.
+    pub frame_rate_hz: f64,
+    /// Spread of one contact over the texels.
+    pub patch_kernel: PatchKernel,
+    /// Contact points further than this from the pad surface (inside or outside) are not
+    /// sensed (contacts on the back or the sides of a link), mm.
+    pub max_surface_distance_mm: f64,
+}
+
+impl Default for TactileOptions {
+    fn default() -> Self {
+        TactileOptions {
+            newtons_per_count: 0.001,
+            threshold_counts: 10,
+            noise_std_counts: 2.0,
+            frame_rate_hz: 30.0,
+            patch_kernel: PatchKernel::Quadratic,
+            max_surface_distance_mm: 3.0,
+        }
+    }
+}
+
+impl TactileOptions {
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), SimConfigError> {
+        check_positive("tactile.newtons_per_count", self.newtons_per_count, 1.0)?;
+        if self.threshold_counts > crate::tactile::MAX_VALUE {
+            return Err(bad(
+                "tactile.threshold_counts",
+                "must be at most 4095",
+                self.threshold_counts,
+            ));
+        }
+        check_range(
+            "tactile.noise_std_counts",
+            self.noise_std_counts,
+            0.0,
+            1000.0,
+            "must be finite and within 0..1000",
+        )?;
+        check_positive("tactile.frame_rate_hz", self.frame_rate_hz, 1e5)?;
+        check_positive(
+            "tactile.max_surface_distance_mm",
+            self.max_surface_distance_mm,
+            50.0,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_round_trips_through_toml() {
+        let c = SimConfig::default();
+        assert_eq!(c.validate(), Ok(()));
+        let text = toml::to_string(&c).unwrap_or_else(|e| panic!("{e}"));
+        let back: SimConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn errors_name_the_field() {
+        let mut c = SimConfig::default();
+        c.object.mass_kg = -1.0;
+        let msg = c.validate().map_err(|e| e.to_string());
+        assert_eq!(
+            msg,
+            Err(
+                "object.mass_kg must be positive and finite (and not absurdly large), got -1"
+                    .into()
+            )
+        );
+        let mut c = SimConfig::default();
+        c.physics.proximal_motor.max_torque_nm = f64::NAN;
+        assert!(
+            matches!(c.validate(), Err(SimConfigError::OutOfRange { field, .. }) if field == "physics.proximal_motor.max_torque_nm")
+        );
+        let mut c = SimConfig::default();
+        c.initial_joints_deg[0] = -5.0;
+        assert!(
+            matches!(c.validate(), Err(SimConfigError::OutOfRange { field, .. }) if field == "initial_joints_deg[0]")
+        );
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected() {
+        let text = r#"kind = "cylinder"
+radius_mm = 10.0
+length_mm = 20.0
+colour = "red"
+"#;
+        assert!(toml::from_str::<ObjectShape>(text).is_err());
+        let ok = "kind = \"sphere\"\nradius_mm = 10.0\n";
+        assert_eq!(
+            toml::from_str::<ObjectShape>(ok).ok(),
+            Some(ObjectShape::Sphere { radius_mm: 10.0 })
+        );
+        let text = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\npatch_kernel = \"cubic\"\nmax_surface_distance_mm = 3.0\nsensitivity = 0.5\n";
+        assert!(toml::from_str::<TactileOptions>(text).is_err());
+    }
+}

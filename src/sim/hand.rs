@@ -1,0 +1,459 @@
+//! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
+//! recordings (link poses, object pose, ground-truth solver contacts, visual shapes).
+
+use super::config::{ObjectShape, SimConfig, SimConfigError};
+use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
+use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
+use super::world::{BuildError, RawContact, World, mm};
+use crate::backend::{
+    BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
+};
+use crate::hand::{Axis, JointLimits, JointVector};
+use crate::tactile::{MatrixLayout, TactileFrame};
+use nalgebra::Point3;
+use rapier3d::prelude::{RigidBodyType, Vector};
+use thiserror::Error;
+
+/// Why the simulator cannot start or go on.
+#[derive(Debug, Error)]
+pub enum SimError {
+    /// The configuration is invalid.
+    #[error("invalid simulator configuration: {0}")]
+    Config(#[from] SimConfigError),
+    /// The hand model is invalid.
+    #[error("invalid hand model: {0}")]
+    Model(#[from] ModelError),
+    /// The rapier world could not be built.
+    #[error("cannot build the physics world: {detail}")]
+    Build {
+        /// What failed.
+        detail: String,
+    },
+    /// A body left the finite numbers (the physics blew up).
+    #[error("the simulation diverged at t = {time_s} s: {what} is not finite")]
+    Diverged {
+        /// Simulated time, s.
+        time_s: f64,
+        /// Which quantity.
+        what: &'static str,
+    },
+}
+
+impl From<BuildError> for SimError {
+    fn from(e: BuildError) -> Self {
+        let detail = match e {
+            BuildError::DegenerateShape(s) => format!("degenerate convex hull for the {s}"),
+            BuildError::Joint(s) => s,
+        };
+        SimError::Build { detail }
+    }
+}
+
+/// Pose of one hand link in the paper's world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkPose<'a> {
+    /// URDF link name.
+    pub name: &'a str,
+    /// Link frame origin, mm.
+    pub translation_mm: [f64; 3],
+    /// Link frame orientation, unit quaternion [x, y, z, w].
+    pub rotation_xyzw: [f64; 4],
+}
+
+/// One ground-truth contact point from the solver (for plots only, never for the controller).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverContact {
+    /// Tactile matrix of the pad link.
+    pub matrix: usize,
+    /// Contact point (midpoint of the two surfaces), world, mm.
+    pub point_mm: [f64; 3],
+    /// Unit normal from the pad toward the object, world.
+    pub normal: [f64; 3],
+    /// Normal force (impulse / dt), N.
+    pub force_n: f64,
+}
+
+/// A visual primitive of a link, for drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VisualShape<'a> {
+    /// URDF link name.
+    pub link: &'a str,
+    /// The primitive (URDF conventions: cylinders along local z).
+    pub primitive: &'a Primitive,
+    /// Pose of the primitive in the link frame: translation, mm.
+    pub translation_mm: [f64; 3],
+    /// Pose of the primitive in the link frame: rotation [x, y, z, w].
+    pub rotation_xyzw: [f64; 4],
+}
+
+/// The URDF palm frame -> the paper's world frame (a pure translation, see
+/// [`WORLD_FROM_PALM_MM`]).
+pub fn palm_to_world_mm(p_palm_mm: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| p_palm_mm[i] + WORLD_FROM_PALM_MM[i])
+}
+
+fn quat_xyzw(q: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
+    [q.i, q.j, q.k, q.w]
+}
+
+/// The simulated SDH2: rapier multibody hand, object, tactile pads.
+///
+/// Time: [`HandBackend::advance`] runs as many whole physics steps as fit in the requested
+/// time plus what earlier calls left over, so the physics clock never drifts from the
+/// caller's. Object release: the object is a fixture until both opposed fingers press it
+/// with at least `physics.object_release_force_n` (solver force), then it is dynamic for
+/// good. `stop` freezes the servo targets at the measured angles (the SDH2 gears hold the
+/// fingers), it does not make them limp.
+pub struct SimHand {
+    config: SimConfig,
+    model: HandModel,
+    world: World,
+    patch: PatchModel,
+    limits: JointLimits,
+    commanded: JointVector,
+    servo: JointVector,
+    steps: u64,
+    owed_s: f64,
+    released: bool,
+    force_until_step: Option<u64>,
+    contacts: Vec<RawContact>,
+    samples: Vec<RawContact>,
+}
+
+impl SimHand {
+    /// Build the simulated hand from the shipped URDF.
+    pub fn new(config: &SimConfig) -> Result<SimHand, SimError> {
+        config.validate()?;
+        let model = HandModel::sdh2()?;
+        let world = World::build(&model, config)?;
+        let q0 = JointVector::from_deg(config.initial_joints_deg);
+        let mut hand = SimHand {
+            config: config.clone(),
+            model,
+            world,
+            patch: PatchModel::new(config.tactile, config.seed),
+            limits: JointLimits::sdh2(),
+            commanded: q0,
+            servo: q0,
+            steps: 0,
+            owed_s: 0.0,
+            released: config.physics.object_release_force_n <= 0.0,
+            force_until_step: None,
+            contacts: Vec::new(),
+            samples: Vec::new(),
+        };
+        hand.patch.maybe_publish(0.0);
+        Ok(hand)
+    }
+
+    /// One physics step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.config.physics.dt_s;
+        for a in Axis::ALL {
+            let v_max = match a {
+                Axis::Base => self.config.physics.base_motor.velocity_limit_deg_s,
+                Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => {
+                    self.config.physics.proximal_motor.velocity_limit_deg_s
+                }
+                _ => self.config.physics.distal_motor.velocity_limit_deg_s,
+            }
+            .to_radians();
+            let cur = self.servo.get(a);
+            let next = cur + (self.commanded.get(a) - cur).clamp(-v_max * dt, v_max * dt);
+            self.servo.set(a, next);
+            self.world.set_motor_target(a, next);
+        }
+        if self.force_until_step.is_some_and(|end| self.steps >= end) {
+            if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
+                b.reset_forces(true);
+            }
+            self.force_until_step = None;
+        }
+        self.world.pw.step();
+        self.steps += 1;
+        self.world
+            .raw_contacts(&mut self.contacts, &mut self.samples);
+        self.update_tactile();
+        if !self.released {
+            let f = self.finger_forces_n();
+            if f[0] >= self.config.physics.object_release_force_n
+                && f[1] >= self.config.physics.object_release_force_n
+            {
+                self.release_object();
+            }
+        }
+        self.patch.maybe_publish(self.elapsed_s());
+        self.check_finite()
+    }
+
+    fn check_finite(&self) -> Result<(), SimError> {
+        let time_s = self.elapsed_s();
+        if let Some(b) = self.world.pw.bodies.get(self.world.object_body)
+            && !(b.translation().is_finite() && b.linvel().is_finite())
+        {
+            return Err(SimError::Diverged {
+                time_s,
+                what: "the object pose",
+            });
+        }
+        if Axis::ALL
+            .iter()
+            .any(|&a| !self.world.joint_angle(a).is_finite())
+        {
+            return Err(SimError::Diverged {
+                time_s,
+                what: "a joint angle",
+            });
+        }
+        Ok(())
+    }
+
+    fn update_tactile(&mut self) {
+        self.patch.clear();
+        let max_d = self.config.tactile.max_surface_distance_mm;
+        for c in &self.samples {
+            let pad = self.world.pads[c.pad];
+            let (Some(layout), Some(pose)) = (
+                MatrixLayout::of(pad.matrix),
+                self.world.link_pose_mm(pad.link),
+            ) else {
+                continue;
+            };
+            let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+            let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
+            if pc.surface_distance_mm.abs() <= max_d {
+                self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
+            }
+        }
+    }
+
+    /// Total solver normal force on f1's pads and on f2's pads, N.
+    pub fn finger_forces_n(&self) -> [f64; 2] {
+        let mut f = [0.0; 2];
+        for c in &self.contacts {
+            match self.world.pads[c.pad].matrix {
+                0 | 1 => f[0] += c.force_n,
+                4 | 5 => f[1] += c.force_n,
+                _ => {}
+            }
+        }
+        f
+    }
+
+    fn release_object(&mut self) {
+        if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
+            b.set_body_type(RigidBodyType::Dynamic, true);
+        }
+        self.released = true;
+    }
+
+    /// True once the object is dynamic (no longer held by the fixture).
+    pub fn object_released(&self) -> bool {
+        self.released
+    }
+
+    /// The configuration the hand was built with.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The hand model (links, joints, axes).
+    pub fn model(&self) -> &HandModel {
+        &self.model
+    }
+
+    /// The rate-limited servo targets currently applied to the motors.
+    pub fn servo_targets(&self) -> JointVector {
+        self.servo
+    }
+
+    /// Physics steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// World poses of all links (fixed-joint links included), in model order.
+    pub fn link_poses(&self) -> Vec<LinkPose<'_>> {
+        (0..self.model.links.len())
+            .filter_map(|i| {
+                let p = self.world.link_pose_mm(i)?;
+                Some(LinkPose {
+                    name: &self.model.links[i].name,
+                    translation_mm: p.translation.vector.into(),
+                    rotation_xyzw: quat_xyzw(&p.rotation),
+                })
+            })
+            .collect()
+    }
+
+    /// Ground truth of the object pose and velocity.
+    pub fn object_pose(&self) -> ObjectState {
+        let b = self.world.pw.bodies.get(self.world.object_body);
+        let p = b.map(|b| super::world::from_pose(b.position()));
+        let v = b.map_or(Vector::ZERO, |b| b.linvel());
+        ObjectState {
+            position_mm: p.map_or([0.0; 3], |p| p.translation.vector.into()),
+            orientation_xyzw: p.map_or([0.0, 0.0, 0.0, 1.0], |p| quat_xyzw(&p.rotation)),
+            velocity_mm_s: mm(v),
+        }
+    }
+
+    /// The object's shape as configured.
+    pub fn object_shape(&self) -> &ObjectShape {
+        &self.config.object.shape
+    }
+
+    /// Solver contacts of the last step between pads and object, in pad order.
+    pub fn solver_contacts(&self) -> Vec<SolverContact> {
+        self.contacts
+            .iter()
+            .map(|c| SolverContact {
+                matrix: self.world.pads[c.pad].matrix,
+                point_mm: mm(c.point),
+                normal: [c.normal.x, c.normal.y, c.normal.z].map(f64::from),
+                force_n: c.force_n,
+            })
+            .collect()
+    }
+
+    /// Visual primitives of every link with their pose in the link frame.
+    pub fn visual_shapes(&self) -> Vec<VisualShape<'_>> {
+        self.model
+            .links
+            .iter()
+            .flat_map(|l| {
+                l.visuals.iter().map(move |v| VisualShape {
+                    link: &l.name,
+                    primitive: &v.primitive,
+                    translation_mm: v.link_from_shape_mm.translation.vector.into(),
+                    rotation_xyzw: quat_xyzw(&v.link_from_shape_mm.rotation),
+                })
+            })
+            .collect()
+    }
+
+    /// World point (mm) of pad coordinates (`cgx`, `cgy`) on matrix `matrix`, through the
+    /// physics model's current link pose; `None` for a bad matrix or a `cgx` off the surface.
+    pub fn pad_point_world_mm(&self, matrix: usize, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> {
+        let layout = MatrixLayout::of(matrix)?;
+        let pad = self.world.pads.iter().find(|p| p.matrix == matrix)?;
+        let p = pad_point_link_mm(layout.part, cgx_mm, cgy_mm)?;
+        let w = self.world.link_pose_mm(pad.link)? * Point3::from(p);
+        Some([w.x, w.y, w.z])
+    }
+}
+
+impl HandBackend for SimHand {
+    fn name(&self) -> &'static str {
+        "sim"
+    }
+
+    fn joint_limits(&self) -> JointLimits {
+        self.limits
+    }
+
+    fn read_joints(&mut self) -> Result<JointVector, BackendError> {
+        let mut q = JointVector::ZERO;
+        for a in Axis::ALL {
+            q.set(a, self.world.joint_angle(a));
+        }
+        Ok(q)
+    }
+
+    fn command_targets(&mut self, targets: &JointVector) -> Result<(), BackendError> {
+        if let Some(axis) = Axis::ALL.into_iter().find(|&a| !targets.get(a).is_finite()) {
+            return Err(BackendError::Safety(SafetyError::NonFinite { axis }));
+        }
+        self.commanded = self.limits.clamp(targets);
+        Ok(())
+    }
+
+    fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
+        Ok(self.patch.held().clone())
+    }
+
+    fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
+        if !(0.0..=3600.0).contains(&dt_s) {
+            return Err(BackendError::Simulation(format!(
+                "cannot advance by {dt_s} s"
+            )));
+        }
+        let dt = self.config.physics.dt_s;
+        self.owed_s += dt_s;
+        let n = ((self.owed_s + 1e-9 * dt) / dt).floor().max(0.0) as u64;
+        self.owed_s -= n as f64 * dt;
+        for _ in 0..n {
+            self.step()
+                .map_err(|e| BackendError::Simulation(e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), BackendError> {
+        let q = self.read_joints()?;
+        self.commanded = self.limits.clamp(&q);
+        self.servo = self.commanded;
+        for a in Axis::ALL {
+            self.world.set_motor_target(a, self.servo.get(a));
+        }
+        Ok(())
+    }
+
+    fn elapsed_s(&self) -> f64 {
+        self.steps as f64 * self.config.physics.dt_s
+    }
+
+    fn object_state(&self) -> Option<ObjectState> {
+        Some(self.object_pose())
+    }
+
+    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
+        self.solver_contacts()
+            .into_iter()
+            .map(|c| GroundTruthContact {
+                matrix: c.matrix,
+                point_mm: c.point_mm,
+                normal: c.normal,
+                force_n: c.force_n,
+            })
+            .collect()
+    }
+
+    fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
+        let v = match d {
+            Disturbance::Impulse { impulse_ns } => impulse_ns,
+            Disturbance::Force { force_n, .. } => force_n,
+        };
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(BackendError::Simulation(
+                "a disturbance must be finite".to_owned(),
+            ));
+        }
+        // A push on the fixture lets go of it: the disturbance is meant for the object.
+        if !self.released {
+            self.release_object();
+        }
+        let vec = Vector::new(v[0] as f32, v[1] as f32, v[2] as f32);
+        let body = self
+            .world
+            .pw
+            .bodies
+            .get_mut(self.world.object_body)
+            .ok_or_else(|| BackendError::Simulation("the object body is gone".to_owned()))?;
+        match d {
+            Disturbance::Impulse { .. } => body.apply_impulse(vec, true),
+            Disturbance::Force { duration_s, .. } => {
+                if !(duration_s.is_finite() && duration_s >= 0.0) {
+                    return Err(BackendError::Simulation(format!(
+                        "force duration {duration_s} s is invalid"
+                    )));
+                }
+                body.reset_forces(true);
+                body.add_force(vec, true);
+                let n = (duration_s / self.config.physics.dt_s).round() as u64;
+                self.force_until_step = Some(self.steps + n);
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,585 @@
+//! The rapier world built from the [`HandModel`]: a fixed palm as multibody root, dynamic
+//! finger links on revolute multibody joints with force-based position motors, the base
+//! mimic as a dof coupling, and the object.
+//!
+//! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
+//! leaving this module is converted back to mm / f64.
+
+use super::config::{MotorOptions, ObjectShape, SimConfig};
+use super::geometry::{ellipsoid_points_mm, two_curvature_points_mm};
+use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
+use crate::hand::{Axis, NUM_AXES};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+/// Length unit handed to rapier (metres per "typical object size").
+const LENGTH_UNIT_M: f32 = 0.1;
+/// Collision group of the hand links.
+const HAND_GROUP: Group = Group::GROUP_1;
+/// Collision group of the object.
+const OBJECT_GROUP: Group = Group::GROUP_2;
+
+/// What kind of motor an axis has.
+fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
+    match axis {
+        Axis::Base => config.physics.base_motor,
+        Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => config.physics.proximal_motor,
+        Axis::F1Distal | Axis::ThumbDistal | Axis::F2Distal => config.physics.distal_motor,
+    }
+}
+
+/// nalgebra (mm) pose -> rapier (m) pose.
+pub(crate) fn to_pose(iso_mm: &Isometry3<f64>) -> Pose {
+    let t = iso_mm.translation.vector / 1000.0;
+    let q = iso_mm.rotation.quaternion();
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
+    )
+}
+
+/// rapier (m) pose -> nalgebra (mm) pose.
+pub(crate) fn from_pose(p: &Pose) -> Isometry3<f64> {
+    let t = p.translation;
+    let q = p.rotation;
+    Isometry3::from_parts(
+        Translation3::new(
+            f64::from(t.x) * 1000.0,
+            f64::from(t.y) * 1000.0,
+            f64::from(t.z) * 1000.0,
+        ),
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            f64::from(q.w),
+            f64::from(q.x),
+            f64::from(q.y),
+            f64::from(q.z),
+        )),
+    )
+}
+
+/// rapier (m) point -> mm.
+pub(crate) fn mm(v: Vector) -> [f64; 3] {
+    [
+        f64::from(v.x) * 1000.0,
+        f64::from(v.y) * 1000.0,
+        f64::from(v.z) * 1000.0,
+    ]
+}
+
+fn vec_m(p_mm: [f64; 3]) -> Vector {
+    Vector::new(
+        (p_mm[0] / 1000.0) as f32,
+        (p_mm[1] / 1000.0) as f32,
+        (p_mm[2] / 1000.0) as f32,
+    )
+}
+
+/// Rotation from roll-pitch-yaw in degrees (URDF convention: Rz(yaw) Ry(pitch) Rx(roll)).
+pub(crate) fn rpy_deg(rpy: [f64; 3]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_euler_angles(
+        rpy[0].to_radians(),
+        rpy[1].to_radians(),
+        rpy[2].to_radians(),
+    )
+}
+
+/// The rapier shape of a model primitive, and the extra rotation it needs (rapier cylinders
+/// run along y, URDF cylinders along z). `None` for a mesh whose hull is degenerate.
+fn shape_of(p: &Primitive) -> Option<(SharedShape, UnitQuaternion<f64>)> {
+    let m = |v: f64| (v / 1000.0) as f32;
+    Some(match p {
+        Primitive::Box { half_extents_mm: h } => (
+            SharedShape::cuboid(m(h[0]), m(h[1]), m(h[2])),
+            UnitQuaternion::identity(),
+        ),
+        Primitive::Cylinder {
+            radius_mm,
+            length_mm,
+        } => (
+            SharedShape::cylinder(m(0.5 * length_mm), m(*radius_mm)),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+        ),
+        Primitive::Sphere { radius_mm } => {
+            (SharedShape::ball(m(*radius_mm)), UnitQuaternion::identity())
+        }
+        Primitive::ConvexMesh { vertices_mm, .. } => {
+            let pts: Vec<Vector> = vertices_mm.iter().map(|v| vec_m(*v)).collect();
+            (SharedShape::convex_hull(&pts)?, UnitQuaternion::identity())
+        }
+    })
+}
+
+/// The rapier shape of the object, in the object frame.
+pub(crate) fn object_shape(shape: &ObjectShape) -> Option<SharedShape> {
+    let m = |v: f64| (v / 1000.0) as f32;
+    let hull = |pts: Vec<[f64; 3]>| {
+        let pts: Vec<Vector> = pts.into_iter().map(vec_m).collect();
+        SharedShape::convex_hull(&pts)
+    };
+    match *shape {
+        ObjectShape::Cylinder {
+            radius_mm,
+            length_mm,
+        } => Some(SharedShape::cylinder(m(0.5 * length_mm), m(radius_mm))),
+        ObjectShape::Ellipsoid {
+            semi_axes_mm,
+            facet_deg,
+        } => hull(ellipsoid_points_mm(semi_axes_mm, facet_deg)),
+        ObjectShape::TwoCurvature {
+            radius_a_mm,
+            radius_b_mm,
+            center_distance_mm,
+            length_mm,
+            facet_deg,
+        } => hull(two_curvature_points_mm(
+            radius_a_mm,
+            radius_b_mm,
+            center_distance_mm,
+            length_mm,
+            facet_deg,
+        )),
+        ObjectShape::Sphere { radius_mm } => Some(SharedShape::ball(m(radius_mm))),
+        ObjectShape::Box { size_mm } => Some(SharedShape::cuboid(
+            m(0.5 * size_mm[0]),
+            m(0.5 * size_mm[1]),
+            m(0.5 * size_mm[2]),
+        )),
+    }
+}
+
+/// Where one model link lives in rapier.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LinkBody {
+    /// The rigid body carrying the link (fixed-joint children share their parent's body).
+    pub body: RigidBodyHandle,
+    /// Pose of the link frame in the body frame, mm.
+    pub body_from_link_mm: Isometry3<f64>,
+}
+
+/// A collider that carries a tactile pad.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PadCollider {
+    /// The collider.
+    pub collider: ColliderHandle,
+    /// Tactile matrix index.
+    pub matrix: usize,
+    /// Model link index.
+    pub link: usize,
+}
+
+/// One actuated or mimic joint in rapier.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Actuator {
+    pub handle: MultibodyJointHandle,
+    pub motor: MotorOptions,
+}
+
+/// A contact point read from the solver manifolds, pad side, world frame (m).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RawContact {
+    pub pad: usize,
+    pub point: Vector,
+    /// Unit normal from the pad toward the object.
+    pub normal: Vector,
+    pub force_n: f64,
+}
+
+/// The rapier side of the simulated hand.
+pub(crate) struct World {
+    pub pw: PhysicsWorld,
+    pub links: Vec<LinkBody>,
+    pub pads: Vec<PadCollider>,
+    pub actuators: [Actuator; NUM_AXES],
+    pub object_body: RigidBodyHandle,
+    pub object_collider: ColliderHandle,
+}
+
+/// Why the world could not be built.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) enum BuildError {
+    /// A convex hull could not be built (degenerate point set).
+    DegenerateShape(String),
+    /// rapier refused a multibody joint (not a tree).
+    Joint(String),
+}
+
+impl World {
+    pub fn build(model: &HandModel, config: &SimConfig) -> Result<World, BuildError> {
+        let mut pw = PhysicsWorld::new();
+        let p = &config.physics;
+        let ip = &mut pw.integration_parameters;
+        ip.dt = p.dt_s as f32;
+        ip.num_solver_iterations = p.substeps;
+        ip.length_unit = LENGTH_UNIT_M;
+        ip.contact_recycling = false;
+        ip.friction_model = FrictionModel::Coulomb;
+        ip.normalized_allowed_linear_error =
+            (p.allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M;
+        let g = config.gravity_m_s2;
+        pw.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+
+        let world_from_palm = Isometry3::translation(
+            WORLD_FROM_PALM_MM[0],
+            WORLD_FROM_PALM_MM[1],
+            WORLD_FROM_PALM_MM[2],
+        );
+        let palm = pw
+            .bodies
+            .insert(RigidBodyBuilder::fixed().pose(to_pose(&world_from_palm)));
+        let mut links: Vec<Option<LinkBody>> = vec![None; model.links.len()];
+        links[0] = Some(LinkBody {
+            body: palm,
+            body_from_link_mm: Isometry3::identity(),
+        });
+        let mut joint_handles: Vec<Option<(MultibodyJointHandle, usize)>> =
+            vec![None; model.joints.len()];
+
+        for (ji, j) in model.joints.iter().enumerate() {
+            let Some(parent) = links[j.parent] else {
+                return Err(BuildError::Joint(format!(
+                    "joint `{}` has no parent body",
+                    j.name
+                )));
+            };
+            let parent_from_joint = parent.body_from_link_mm * j.parent_from_joint_mm;
+            let Some(axis) = j.axis else {
+                links[j.child] = Some(LinkBody {
+                    body: parent.body,
+                    body_from_link_mm: parent_from_joint,
+                });
+                continue;
+            };
+            let link = &model.links[j.child];
+            let mprops = MassProperties::new(
+                vec_m(link.com_mm),
+                link.mass_kg as f32,
+                Vector::new(
+                    link.inertia_kg_m2[0] as f32,
+                    link.inertia_kg_m2[1] as f32,
+                    link.inertia_kg_m2[2] as f32,
+                ),
+            );
+            let body = pw.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(to_pose(&(world_from_palm * parent_from_joint)))
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false),
+            );
+            let a = Vector::new(axis.x as f32, axis.y as f32, axis.z as f32);
+            let arc = Rotation::from_rotation_arc(Vector::X, a);
+            let mut frame1 = to_pose(&parent_from_joint);
+            frame1.rotation = (frame1.rotation * arc).normalize();
+            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(frame1)
+                .local_frame2(Pose::from_rotation(arc))
+                .limits(
+                    JointAxis::AngX,
+                    [j.limits_rad[0] as f32, j.limits_rad[1] as f32],
+                )
+                .contacts_enabled(false);
+            if let Some(ax) = j.sdh_axis.filter(|_| j.mimic.is_none()) {
+                let m = motor_of(config, ax);
+                builder = builder
+                    .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                    .motor_position(
+                        JointAxis::AngX,
+                        0.0,
+                        m.stiffness_nm_per_rad as f32,
+                        m.damping_nm_s_per_rad as f32,
+                    )
+                    .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
+            }
+            let handle = pw
+                .multibody_joints
+                .insert(parent.body, body, builder.build(), true)
+                .ok_or_else(|| BuildError::Joint(format!("rapier refused joint `{}`", j.name)))?;
+            let link_id = pw.multibody_joints.get(handle).map_or(0, |(_, id)| id);
+            joint_handles[ji] = Some((handle, link_id));
+            links[j.child] = Some(LinkBody {
+                body,
+                body_from_link_mm: Isometry3::identity(),
+            });
+        }
+        let links: Vec<LinkBody> = links
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                l.ok_or_else(|| {
+                    BuildError::Joint(format!("link `{}` is not attached", model.links[i].name))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+
+        // Colliders of the hand: only against the object.
+        let hand_groups =
+            InteractionGroups::new(HAND_GROUP, OBJECT_GROUP, InteractionTestMode::And);
+        let mut pads = Vec::new();
+        for (li, link) in model.links.iter().enumerate() {
+            let lb = links[li];
+            for s in &link.collisions {
+                let (shape, fix) = shape_of(&s.primitive).ok_or_else(|| {
+                    BuildError::DegenerateShape(format!("collision shape of `{}`", link.name))
+                })?;
+                let mut pose = lb.body_from_link_mm * s.link_from_shape_mm;
+                pose.rotation *= fix;
+                let c = ColliderBuilder::new(shape)
+                    .position(to_pose(&pose))
+                    .density(0.0)
+                    .friction(config.object.friction as f32)
+                    .collision_groups(hand_groups);
+                let h = pw.colliders.insert_with_parent(c, lb.body, &mut pw.bodies);
+                if let Some(matrix) = link.matrix {
+                    pads.push(PadCollider {
+                        collider: h,
+                        matrix,
+                        link: li,
+                    });
+                }
+            }
+        }
+
+        // Coupling and initial configuration.
+        let mut actuators = Vec::with_capacity(NUM_AXES);
+        for a in Axis::ALL {
+            let (handle, _) = joint_handles[model.axis_joints[a.index()]].ok_or_else(|| {
+                BuildError::Joint(format!("axis {} has no rapier joint", a.index()))
+            })?;
+            actuators.push(Actuator {
+                handle,
+                motor: motor_of(config, a),
+            });
+        }
+        let actuators: [Actuator; NUM_AXES] = actuators
+            .try_into()
+            .map_err(|_| BuildError::Joint("wrong number of actuators".to_owned()))?;
+        let q0 = config.initial_joints_deg.map(f64::to_radians);
+        let mut initial: Vec<(usize, f64)> = Vec::new();
+        let multibody = pw
+            .multibody_joints
+            .rigid_body_link(palm)
+            .map(|l| l.multibody);
+        for (ji, j) in model.joints.iter().enumerate() {
+            let Some((_, link_id)) = joint_handles[ji] else {
+                continue;
+            };
+            let q = match (j.mimic, j.sdh_axis) {
+                (Some(mm), _) => {
+                    let leader = model.joints[mm.leader]
+                        .sdh_axis
+                        .map_or(0.0, |a| q0[a.index()]);
+                    let (lh, llink) = joint_handles[mm.leader].ok_or_else(|| {
+                        BuildError::Joint(format!("mimic leader of `{}` missing", j.name))
+                    })?;
+                    if let Some((mb, _)) = pw.multibody_joints.get_mut(lh) {
+                        mb.add_dof_coupling(MultibodyDofCoupling {
+                            link1: llink,
+                            dof1: 0,
+                            axis1: 3,
+                            link2: link_id,
+                            dof2: 0,
+                            axis2: 3,
+                            coeff: mm.multiplier as f32,
+                            offset: mm.offset_rad as f32,
+                        });
+                    }
+                    mm.multiplier * leader + mm.offset_rad
+                }
+                (None, Some(a)) => q0[a.index()],
+                (None, None) => 0.0,
+            };
+            initial.push((link_id, q));
+        }
+        let object_body = insert_object(&mut pw, config)?;
+        let object_collider = pw
+            .colliders
+            .iter()
+            .find(|(_, c)| c.parent() == Some(object_body))
+            .map(|(h, _)| h)
+            .ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
+        let mut world = World {
+            pw,
+            links,
+            pads,
+            actuators,
+            object_body,
+            object_collider,
+        };
+        if let Some(mbi) = multibody {
+            let PhysicsWorld {
+                multibody_joints,
+                bodies,
+                ..
+            } = &mut world.pw;
+            if let Some(mb) = multibody_joints.get_multibody_mut(mbi) {
+                let mut disp = vec![0.0f32; mb.ndofs()];
+                for (link_id, q) in initial {
+                    if let Some(l) = mb.link(link_id)
+                        && let Some(d) = disp.get_mut(l.assembly_id())
+                    {
+                        *d = q as f32;
+                    }
+                }
+                mb.apply_displacements(&disp);
+                mb.forward_kinematics(bodies, true);
+                mb.update_rigid_bodies(bodies, true);
+            }
+        }
+        for a in Axis::ALL {
+            world.set_motor_target(a, q0[a.index()]);
+        }
+        Ok(world)
+    }
+
+    /// Measured angle of an axis, rad.
+    pub fn joint_angle(&self, axis: Axis) -> f64 {
+        let h = self.actuators[axis.index()].handle;
+        self.pw
+            .multibody_joints
+            .get(h)
+            .and_then(|(mb, id)| mb.link(id))
+            .map_or(0.0, |l| f64::from(l.joint().coords()[3]))
+    }
+
+    /// Set the servo target of an axis, rad (the motor gains stay as configured).
+    pub fn set_motor_target(&mut self, axis: Axis, target_rad: f64) {
+        let act = self.actuators[axis.index()];
+        if let Some((mb, id)) = self.pw.multibody_joints.get_mut(act.handle)
+            && let Some(l) = mb.link_mut(id)
+        {
+            l.joint.data.set_motor_position(
+                JointAxis::AngX,
+                target_rad as f32,
+                act.motor.stiffness_nm_per_rad as f32,
+                act.motor.damping_nm_s_per_rad as f32,
+            );
+        }
+    }
+
+    /// Solver contacts of every pad with the object from the last step (`truth`: the points
+    /// that carry impulse), and the points the tactile model loads (`samples`): each
+    /// manifold's total force shared equally by its distinct touching points (dist <= 0 or
+    /// impulse > 0),
+    /// with a two-point (line) contact resampled every 1.7 mm along its segment. The solver's
+    /// split of a line contact's force between its two end points is arbitrary; the pad
+    /// sees the line.
+    pub fn raw_contacts(&self, truth: &mut Vec<RawContact>, samples: &mut Vec<RawContact>) {
+        truth.clear();
+        samples.clear();
+        let dt = f64::from(self.pw.integration_parameters.dt);
+        let np = &self.pw.narrow_phase;
+        let mut touching: Vec<Vector> = Vec::with_capacity(8);
+        for (pi, pad) in self.pads.iter().enumerate() {
+            let Some(pair) = np.contact_pair(pad.collider, self.object_collider) else {
+                continue;
+            };
+            if !pair.has_any_active_contact() {
+                continue;
+            }
+            let (Some(c1), Some(c2)) = (
+                self.pw.colliders.get(pair.collider1),
+                self.pw.colliders.get(pair.collider2),
+            ) else {
+                continue;
+            };
+            let sign = if pair.collider1 == pad.collider {
+                1.0
+            } else {
+                -1.0
+            };
+            for m in pair.solver_manifolds() {
+                let pos1 = m
+                    .subshape_pos1()
+                    .map_or(*c1.position(), |s| *c1.position() * *s);
+                let pos2 = m
+                    .subshape_pos2()
+                    .map_or(*c2.position(), |s| *c2.position() * *s);
+                let normal = m.data.normal * sign;
+                let mut total = 0.0;
+                touching.clear();
+                for c in &m.points {
+                    let point = (pos1 * c.local_p1 + pos2 * c.local_p2) * 0.5;
+                    if c.data.impulse > 0.0 {
+                        let force_n = f64::from(c.data.impulse) / dt;
+                        total += force_n;
+                        truth.push(RawContact {
+                            pad: pi,
+                            point,
+                            normal,
+                            force_n,
+                        });
+                    }
+                    // Manifolds repeat points; merge those closer than 0.5 mm.
+                    if (c.data.impulse > 0.0 || c.dist <= 0.0)
+                        && touching.iter().all(|q| (*q - point).length() > 5e-4)
+                    {
+                        touching.push(point);
+                    }
+                }
+                if total <= 0.0 || touching.is_empty() {
+                    continue;
+                }
+                if let [a, b] = touching[..] {
+                    let n = ((b - a).length() / 0.0017).ceil().max(1.0) as usize;
+                    let share = total / (n + 1) as f64;
+                    for k in 0..=n {
+                        let point = a + (b - a) * (k as f32 / n as f32);
+                        samples.push(RawContact {
+                            pad: pi,
+                            point,
+                            normal,
+                            force_n: share,
+                        });
+                    }
+                } else {
+                    let share = total / touching.len() as f64;
+                    for &point in &touching {
+                        samples.push(RawContact {
+                            pad: pi,
+                            point,
+                            normal,
+                            force_n: share,
+                        });
+                    }
+                }
+            }
+        }
+    }
+
+    /// Pose of a model link in the world frame (mm).
+    pub fn link_pose_mm(&self, link: usize) -> Option<Isometry3<f64>> {
+        let lb = self.links.get(link)?;
+        let body = self.pw.bodies.get(lb.body)?;
+        Some(from_pose(body.position()) * lb.body_from_link_mm)
+    }
+}
+
+fn insert_object(pw: &mut PhysicsWorld, config: &SimConfig) -> Result<RigidBodyHandle, BuildError> {
+    let o = &config.object;
+    let pose_mm = Isometry3::from_parts(
+        Translation3::new(o.position_mm[0], o.position_mm[1], o.position_mm[2]),
+        rpy_deg(o.orientation_rpy_deg),
+    );
+    let builder = if config.physics.object_release_force_n > 0.0 {
+        RigidBodyBuilder::kinematic_position_based()
+    } else {
+        RigidBodyBuilder::dynamic()
+    };
+    let body = pw.bodies.insert(
+        builder
+            .pose(to_pose(&pose_mm))
+            .can_sleep(false)
+            .angular_damping(config.physics.object_angular_damping_per_s as f32),
+    );
+    let shape =
+        object_shape(&o.shape).ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
+    let c = ColliderBuilder::new(shape)
+        .mass(o.mass_kg as f32)
+        .friction(o.friction as f32)
+        .collision_groups(InteractionGroups::new(
+            OBJECT_GROUP,
+            HAND_GROUP,
+            InteractionTestMode::And,
+        ));
+    pw.colliders.insert_with_parent(c, body, &mut pw.bodies);
+    Ok(body)
+}
