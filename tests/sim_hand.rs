@@ -1,0 +1,383 @@
+//! The simulated SDH2 against the requirements of issue 3: model vs kinematics, tactile
+//! readings vs known contacts and solver forces, holding and releasing objects, determinism.
+//!
+//! Run with `cargo test --release --test sim_hand`.
+
+use sdh2_testbed::backend::HandBackend;
+use sdh2_testbed::hand::{Finger, JointLimits, JointVector};
+use sdh2_testbed::kinematics::{CGX_MAX_MM, Vec2, fk};
+use sdh2_testbed::sim::{HandModel, ObjectShape, SimConfig, SimHand, axis_joint_name};
+use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, TEXEL_MM, extract_contact};
+
+fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
+    r.unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn layout(m: usize) -> MatrixLayout {
+    MatrixLayout::of(m).unwrap_or_else(|| panic!("matrix {m}"))
+}
+
+fn extraction(c: &SimConfig) -> ContactExtraction {
+    ContactExtraction {
+        threshold: c.tactile.threshold_counts,
+        newtons_per_count: c.tactile.newtons_per_count,
+        min_cells: 1,
+    }
+}
+
+#[test]
+fn urdf_parses_with_seven_actuated_axes_and_the_reference_limits() {
+    // Valid for a standard URDF reader, straight from the file.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/sdh2.urdf");
+    let robot = ok(urdf_rs::read_file(path));
+    assert_eq!(robot.joints.len(), 9); // 7 axes + the base mimic + the thumb's fixed base
+    let model = ok(HandModel::sdh2());
+    assert_eq!(model.actuated_joints(), 7);
+    let limits = JointLimits::sdh2();
+    for a in sdh2_testbed::hand::Axis::ALL {
+        let j = &model.joints[model.axis_joints[a.index()]];
+        assert_eq!(j.name, axis_joint_name(a));
+        assert!(
+            (j.limits_rad[0] - limits.lower.get(a)).abs() < 1e-12,
+            "{}",
+            j.name
+        );
+        assert!(
+            (j.limits_rad[1] - limits.upper.get(a)).abs() < 1e-12,
+            "{}",
+            j.name
+        );
+    }
+    let f2_base = model.joints.iter().find(|j| j.name == "f2_base_joint");
+    let mimic = f2_base
+        .and_then(|j| j.mimic)
+        .unwrap_or_else(|| panic!("f2_base_joint must be a mimic"));
+    assert_eq!(model.joints[mimic.leader].name, "base_joint");
+    assert_eq!((mimic.multiplier, mimic.offset_rad), (1.0, 0.0));
+    let pads: Vec<_> = model.links.iter().filter_map(|l| l.matrix).collect();
+    assert_eq!(pads.len(), 6);
+}
+
+/// Config with no object near the fingers and no gravity.
+fn free_fingers(joints_deg: [f64; 7]) -> SimConfig {
+    let mut c = SimConfig::default();
+    c.gravity_m_s2 = [0.0; 3];
+    c.object.position_mm = [33.0, 0.0, 600.0];
+    c.initial_joints_deg = joints_deg;
+    c
+}
+
+#[test]
+fn physics_model_pad_points_match_the_paper_kinematics() {
+    for q in [
+        [10.0, -10.0, 25.0, -35.0],
+        [-20.0, 20.0, 0.0, 0.0],
+        [40.0, 30.0, -15.0, 60.0],
+    ] {
+        let c = free_fingers([90.0, q[0], q[1], -90.0, 0.0, q[2], q[3]]);
+        let mut hand = ok(SimHand::new(&c));
+        hand.command_targets(&JointVector::from_deg(c.initial_joints_deg))
+            .ok();
+        ok(hand.advance(0.2));
+        let joints = ok(hand.read_joints()).planar();
+        for finger in Finger::BOTH {
+            let (prox, dist) = joints.finger(finger);
+            for cgx in [0.0, 8.0, 16.0, 30.0, 44.0] {
+                let want = ok(fk(finger, prox, dist, cgx)).point;
+                let m = finger.matrix(sdh2_testbed::hand::PadPart::Distal);
+                let got = hand
+                    .pad_point_world_mm(m, cgx, 0.0)
+                    .unwrap_or_else(|| panic!("pad point"));
+                let err = (Vec2::new(got[0], got[2]) - want).norm().hypot(got[1]);
+                assert!(
+                    err < 0.05,
+                    "{finger} q={q:?} cgx={cgx}: physics {got:?} vs fk {want:?}"
+                );
+            }
+        }
+    }
+}
+
+/// Closest fingertip arc length to `p` along the paper's surface, by dense search (an
+/// independent golden for the pad coordinate code).
+fn closest_cgx(finger: Finger, prox: f64, dist: f64, p: Vec2) -> f64 {
+    (0..=5082)
+        .map(|i| f64::from(i) * 0.01)
+        .filter(|cgx| *cgx <= CGX_MAX_MM)
+        .map(|cgx| {
+            (
+                cgx,
+                fk(finger, prox, dist, cgx).map_or(f64::INFINITY, |c| (c.point - p).norm()),
+            )
+        })
+        .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+        .0
+}
+
+/// f1 presses a fixed 5 mm ball that touches its fingertip at `cgx` for joints (prox, dist).
+fn press_fixture(prox_deg: f64, dist_deg: f64, cgx: f64) -> (f64, f64, f64, f64, usize) {
+    let (prox, dist) = (prox_deg.to_radians(), dist_deg.to_radians());
+    let touch = ok(fk(Finger::F1, prox, dist, cgx));
+    let r = 5.0;
+    let centre = touch.point + touch.normal * r;
+    let mut c = free_fingers([90.0, prox_deg, dist_deg, -90.0, 0.0, -30.0, 0.0]);
+    c.object.shape = ObjectShape::Sphere { radius_mm: r };
+    c.object.position_mm = [centre.x, 0.0, centre.y];
+    c.physics.object_release_force_n = 100.0; // stays a fixture
+    c.tactile.noise_std_counts = 0.0;
+    c.tactile.frame_rate_hz = 500.0;
+    let mut hand = ok(SimHand::new(&c));
+    ok(hand.command_targets(&JointVector::from_deg([
+        90.0,
+        prox_deg + 3.0,
+        dist_deg,
+        -90.0,
+        0.0,
+        -30.0,
+        0.0,
+    ])));
+    ok(hand.advance(0.5));
+    let q = ok(hand.read_joints()).planar();
+    let (p1, d1) = q.finger(Finger::F1);
+    let truth = closest_cgx(Finger::F1, p1, d1, centre);
+    let frame = ok(hand.read_tactile());
+    let read = extract_contact(&frame, &layout(1), &extraction(&c));
+    let solver_n: f64 = hand
+        .solver_contacts()
+        .iter()
+        .filter(|s| s.matrix == 1)
+        .map(|s| s.force_n)
+        .sum();
+    eprintln!(
+        "fixture at cgx {cgx}: contact {truth:.3} mm, read {:.3} mm; force read {:.3} N, solver {solver_n:.3} N, {} cells",
+        read.cgx_mm, read.force_n, read.cells
+    );
+    (truth, read.cgx_mm, read.force_n, solver_n, read.cells)
+}
+
+#[test]
+fn barycenter_within_one_texel_on_the_flat_part() {
+    let (truth, cgx, force, solver, cells) = press_fixture(10.0, -10.0, 8.0);
+    assert!(
+        (truth - 8.0).abs() < 0.5,
+        "the fixture touches at cgx {truth}"
+    );
+    assert!(
+        (cgx - truth).abs() < TEXEL_MM,
+        "read {cgx} mm, contact at {truth} mm"
+    );
+    assert!(solver > 0.5, "solver force {solver} N");
+    assert!(
+        (force - solver).abs() < 0.1 * solver,
+        "tactile {force} N vs solver {solver} N"
+    );
+    assert!(cells >= 4, "a contact lights several texels, got {cells}");
+}
+
+#[test]
+fn barycenter_within_one_texel_on_the_arc_part() {
+    let (truth, cgx, force, solver, cells) = press_fixture(10.0, 15.0, 30.0);
+    // Pressing into a fixed ball rolls the contact a little along the arc.
+    assert!(
+        (truth - 30.0).abs() < 2.0,
+        "the fixture touches at cgx {truth}"
+    );
+    assert!(
+        (cgx - truth).abs() < TEXEL_MM,
+        "read {cgx} mm, contact at {truth} mm"
+    );
+    assert!(solver > 0.5, "solver force {solver} N");
+    assert!(
+        (force - solver).abs() < 0.1 * solver,
+        "tactile {force} N vs solver {solver} N"
+    );
+    assert!(cells >= 4, "a contact lights several texels, got {cells}");
+}
+
+fn object_config(shape: ObjectShape) -> SimConfig {
+    let mut c = SimConfig::default();
+    c.object.shape = shape;
+    c
+}
+
+const CLOSE_DEG: [f64; 7] = [90.0, 6.0, -6.0, -90.0, 0.0, 6.0, -6.0];
+const OPEN_DEG: [f64; 7] = [90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0];
+
+fn dist_mm(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// Close, hold 5 s against gravity, open. Returns (slip during the hold, drop after opening).
+fn hold_and_release(c: &SimConfig) -> (f64, f64) {
+    let mut hand = ok(SimHand::new(c));
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(1.0));
+    assert!(
+        hand.object_released(),
+        "the fingers never pressed the object hard enough"
+    );
+    let start = hand.object_pose().position_mm;
+    let mut slip: f64 = 0.0;
+    for _ in 0..50 {
+        ok(hand.advance(0.1));
+        slip = slip.max(dist_mm(hand.object_pose().position_mm, start));
+    }
+    let f = extract_contact(&ok(hand.read_tactile()), &layout(1), &extraction(c));
+    assert!(
+        f.in_contact && f.force_n > 0.5,
+        "f1's fingertip must feel the object: {f:?}"
+    );
+    let before = hand.object_pose().position_mm;
+    ok(hand.command_targets(&JointVector::from_deg(OPEN_DEG)));
+    ok(hand.advance(1.0));
+    let after = hand.object_pose().position_mm;
+    eprintln!(
+        "hold: slip {slip:.4} mm over 5 s, drop after opening {:.1} mm",
+        before[2] - after[2]
+    );
+    (slip, before[2] - after[2])
+}
+
+#[test]
+fn holds_a_cylinder_and_lets_go() {
+    let (slip, drop) = hold_and_release(&object_config(ObjectShape::Cylinder {
+        radius_mm: 15.0,
+        length_mm: 60.0,
+    }));
+    assert!(slip < 1.0, "slip {slip} mm");
+    assert!(drop > 20.0, "dropped only {drop} mm");
+}
+
+#[test]
+fn holds_an_ellipsoid_and_lets_go() {
+    let shape = ObjectShape::Ellipsoid {
+        semi_axes_mm: [15.0, 25.0, 20.0],
+        facet_deg: 3.0,
+    };
+    let (slip, drop) = hold_and_release(&object_config(shape));
+    assert!(slip < 1.0, "slip {slip} mm");
+    assert!(drop > 20.0, "dropped only {drop} mm");
+}
+
+#[test]
+fn holds_the_two_curvature_body_and_lets_go() {
+    let shape = ObjectShape::TwoCurvature {
+        radius_a_mm: 15.0,
+        radius_b_mm: 8.0,
+        center_distance_mm: 20.0,
+        length_mm: 40.0,
+        facet_deg: 3.0,
+    };
+    let (slip, drop) = hold_and_release(&object_config(shape));
+    assert!(slip < 1.0, "slip {slip} mm");
+    assert!(drop > 20.0, "dropped only {drop} mm");
+}
+
+#[test]
+fn grasp_contact_point_matches_fk_with_the_sensed_cgx() {
+    let c = SimConfig::default();
+    let mut hand = ok(SimHand::new(&c));
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(1.5));
+    let q = ok(hand.read_joints()).planar();
+    let frame = ok(hand.read_tactile());
+    for finger in Finger::BOTH {
+        let m = finger.matrix(sdh2_testbed::hand::PadPart::Distal);
+        let read = extract_contact(&frame, &layout(m), &extraction(&c));
+        assert!(read.in_contact, "{finger}");
+        let (prox, dist) = q.finger(finger);
+        let predicted = ok(fk(finger, prox, dist, read.cgx_mm)).point;
+        let (mut w, mut p) = (0.0, [0.0; 3]);
+        for s in hand.solver_contacts().iter().filter(|s| s.matrix == m) {
+            w += s.force_n;
+            (0..3).for_each(|k| p[k] += s.force_n * s.point_mm[k]);
+        }
+        let p = p.map(|v| v / w);
+        let err = (Vec2::new(p[0], p[2]) - predicted).norm();
+        eprintln!(
+            "{finger}: sensed cgx {:.3} mm, solver contact vs fk {err:.3} mm",
+            read.cgx_mm
+        );
+        assert!(
+            err < 0.5,
+            "{finger}: solver contact {p:?} vs fk {predicted:?} ({err} mm)"
+        );
+    }
+}
+
+#[test]
+fn two_runs_are_bit_identical() {
+    let run = || {
+        let mut hand = ok(SimHand::new(&SimConfig::default()));
+        ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+        let mut trace = Vec::new();
+        for _ in 0..20 {
+            ok(hand.advance(0.05));
+            let o = hand.object_pose();
+            trace.push((
+                o.position_mm.map(f64::to_bits),
+                ok(hand.read_joints()).0.map(f64::to_bits),
+                ok(hand.read_tactile()),
+            ));
+        }
+        trace
+    };
+    let (a, b) = (run(), run());
+    assert!(
+        a.iter().any(|t| t.2.cells.iter().any(|&v| v > 0)),
+        "the run must touch the object"
+    );
+    assert!(a == b, "two runs of the same setup differ");
+}
+
+#[test]
+fn servo_targets_respect_the_velocity_limits() {
+    let c = free_fingers(OPEN_DEG);
+    let mut hand = ok(SimHand::new(&c));
+    ok(hand.command_targets(&JointVector::from_deg([
+        45.0, 60.0, -60.0, 0.0, 30.0, 60.0, -60.0,
+    ])));
+    let before = hand.servo_targets().to_deg();
+    ok(hand.advance(0.1));
+    let after = hand.servo_targets().to_deg();
+    let limits = [80.0, 100.0, 100.0, 100.0, 100.0, 100.0, 100.0];
+    for i in 0..7 {
+        let moved = (after[i] - before[i]).abs();
+        assert!(
+            moved <= limits[i] * 0.1 + 1e-9,
+            "axis {i} moved {moved} deg in 0.1 s"
+        );
+        assert!(
+            moved > 0.5 * limits[i] * 0.1,
+            "axis {i} should be moving at its limit, moved {moved}"
+        );
+    }
+}
+
+#[test]
+fn the_base_coupling_mirrors_both_fingers() {
+    let c = free_fingers([60.0, 10.0, 0.0, -90.0, 0.0, 10.0, 0.0]);
+    let mut hand = ok(SimHand::new(&c));
+    ok(hand.command_targets(&JointVector::from_deg(c.initial_joints_deg)));
+    ok(hand.advance(0.5));
+    let poses = hand.link_poses();
+    let tip = |name: &str| {
+        poses
+            .iter()
+            .find(|p| p.name == name)
+            .map(|p| p.translation_mm)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    let (f1, f2) = (tip("f1_distal_link"), tip("f2_distal_link"));
+    // Mirror image about x = 33 in the world frame.
+    assert!((f1[0] + f2[0] - 66.0).abs() < 0.2, "{f1:?} {f2:?}");
+    assert!(
+        (f1[1] - f2[1]).abs() < 0.2 && (f1[2] - f2[2]).abs() < 0.2,
+        "{f1:?} {f2:?}"
+    );
+    assert!(
+        f1[1].abs() > 5.0,
+        "at 60 deg the fingers leave the x-z plane: {f1:?}"
+    );
+    assert!((ok(hand.read_joints()).0[0].to_degrees() - 60.0).abs() < 0.5);
+}
