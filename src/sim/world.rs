@@ -231,6 +231,7 @@ impl World {
             body: palm,
             body_from_link_mm: Isometry3::identity(),
         });
+        let mut mounts: Vec<Option<RigidBodyHandle>> = vec![None; model.joints.len()];
         let mut joint_handles: Vec<Option<(MultibodyJointHandle, usize)>> =
             vec![None; model.joints.len()];
 
@@ -289,9 +290,22 @@ impl World {
                     )
                     .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
             }
+            // Each branch leaving the palm gets its own fixed mount body, so that each is a
+            // separate (smaller, cheaper) multibody; a mimic joint shares its leader's mount
+            // (couplings only work inside one multibody).
+            let mut parent_body = parent.body;
+            if parent.body == palm {
+                parent_body = match j.mimic.and_then(|mm| mounts[mm.leader]) {
+                    Some(m) => m,
+                    None => pw
+                        .bodies
+                        .insert(RigidBodyBuilder::fixed().pose(to_pose(&world_from_palm))),
+                };
+                mounts[ji] = Some(parent_body);
+            }
             let handle = pw
                 .multibody_joints
-                .insert(parent.body, body, builder.build(), true)
+                .insert(parent_body, body, builder.build(), true)
                 .ok_or_else(|| BuildError::Joint(format!("rapier refused joint `{}`", j.name)))?;
             let link_id = pw.multibody_joints.get(handle).map_or(0, |(_, id)| id);
             joint_handles[ji] = Some((handle, link_id));
@@ -353,41 +367,36 @@ impl World {
             .try_into()
             .map_err(|_| BuildError::Joint("wrong number of actuators".to_owned()))?;
         let q0 = config.initial_joints_deg.map(f64::to_radians);
-        let mut initial: Vec<(usize, f64)> = Vec::new();
-        let multibody = pw
-            .multibody_joints
-            .rigid_body_link(palm)
-            .map(|l| l.multibody);
         for (ji, j) in model.joints.iter().enumerate() {
-            let Some((_, link_id)) = joint_handles[ji] else {
+            let (Some(mm), Some((_, link_id))) = (j.mimic, joint_handles[ji]) else {
                 continue;
             };
-            let q = match (j.mimic, j.sdh_axis) {
-                (Some(mm), _) => {
-                    let leader = model.joints[mm.leader]
-                        .sdh_axis
-                        .map_or(0.0, |a| q0[a.index()]);
-                    let (lh, llink) = joint_handles[mm.leader].ok_or_else(|| {
-                        BuildError::Joint(format!("mimic leader of `{}` missing", j.name))
-                    })?;
-                    if let Some((mb, _)) = pw.multibody_joints.get_mut(lh) {
-                        mb.add_dof_coupling(MultibodyDofCoupling {
-                            link1: llink,
-                            dof1: 0,
-                            axis1: 3,
-                            link2: link_id,
-                            dof2: 0,
-                            axis2: 3,
-                            coeff: mm.multiplier as f32,
-                            offset: mm.offset_rad as f32,
-                        });
-                    }
-                    mm.multiplier * leader + mm.offset_rad
-                }
-                (None, Some(a)) => q0[a.index()],
-                (None, None) => 0.0,
+            let (lh, llink) = joint_handles[mm.leader].ok_or_else(|| {
+                BuildError::Joint(format!("mimic leader of `{}` missing", j.name))
+            })?;
+            let tree_of = |link: usize| {
+                pw.multibody_joints
+                    .rigid_body_link(links[link].body)
+                    .map(|l| l.multibody)
             };
-            initial.push((link_id, q));
+            let same = tree_of(j.child).is_some()
+                && tree_of(j.child) == tree_of(model.joints[mm.leader].child);
+            let Some((mb, _)) = pw.multibody_joints.get_mut(lh).filter(|_| same) else {
+                return Err(BuildError::Joint(format!(
+                    "`{}` and its mimic leader are not in one multibody",
+                    j.name
+                )));
+            };
+            mb.add_dof_coupling(MultibodyDofCoupling {
+                link1: llink,
+                dof1: 0,
+                axis1: 3,
+                link2: link_id,
+                dof2: 0,
+                axis2: 3,
+                coeff: mm.multiplier as f32,
+                offset: mm.offset_rad as f32,
+            });
         }
         let object_body = insert_object(&mut pw, config)?;
         let object_collider = pw
@@ -404,22 +413,44 @@ impl World {
             object_body,
             object_collider,
         };
-        if let Some(mbi) = multibody {
-            let PhysicsWorld {
-                multibody_joints,
-                bodies,
-                ..
-            } = &mut world.pw;
-            if let Some(mb) = multibody_joints.get_multibody_mut(mbi) {
+        // Initial joint angles: displace each joint from 0, then place the bodies.
+        let PhysicsWorld {
+            multibody_joints,
+            bodies,
+            ..
+        } = &mut world.pw;
+        for (ji, j) in model.joints.iter().enumerate() {
+            let Some((handle, _)) = joint_handles[ji] else {
+                continue;
+            };
+            let q = match (j.mimic, j.sdh_axis) {
+                (Some(mm), _) => {
+                    let leader = model.joints[mm.leader]
+                        .sdh_axis
+                        .map_or(0.0, |a| q0[a.index()]);
+                    mm.multiplier * leader + mm.offset_rad
+                }
+                (None, Some(a)) => q0[a.index()],
+                (None, None) => 0.0,
+            };
+            if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
                 let mut disp = vec![0.0f32; mb.ndofs()];
-                for (link_id, q) in initial {
-                    if let Some(l) = mb.link(link_id)
-                        && let Some(d) = disp.get_mut(l.assembly_id())
-                    {
-                        *d = q as f32;
-                    }
+                if let Some(l) = mb.link(link_id)
+                    && let Some(d) = disp.get_mut(l.assembly_id())
+                {
+                    *d = q as f32;
                 }
                 mb.apply_displacements(&disp);
+            }
+        }
+        for mount in mounts.iter().flatten() {
+            let Some(id) = multibody_joints
+                .rigid_body_link(*mount)
+                .map(|l| l.multibody)
+            else {
+                continue;
+            };
+            if let Some(mb) = multibody_joints.get_multibody_mut(id) {
                 mb.forward_kinematics(bodies, true);
                 mb.update_rigid_bodies(bodies, true);
             }
