@@ -47,9 +47,10 @@ fn open_err(device: &'static str) -> impl Fn(TransportError) -> BackendError {
     }
 }
 
-fn open_transports(
-    cfg: &HardwareConfig,
-) -> Result<(Box<dyn Transport>, Box<dyn Transport>), BackendError> {
+/// The joint and tactile transports.
+type TransportPair = (Box<dyn Transport>, Box<dyn Transport>);
+
+fn open_transports(cfg: &HardwareConfig) -> Result<TransportPair, BackendError> {
     match &cfg.connection {
         Connection::Tcp {
             host,
@@ -161,7 +162,7 @@ impl Sdh2Hand {
     /// `ver`, limits, controller type, velocity profile, velocities, accelerations and
     /// current limits. Returns the firmware version.
     fn setup_joints(sdh: &mut SdhLink, s: &Sdh2Settings) -> Result<String, LinkError> {
-        let version = sdh.version()?;
+        let version = sdh.firmware_version().to_string();
         let vlim = sdh.velocity_limits()?;
         let alim = sdh.acceleration_limits()?;
         sdh.set_controller(ControllerKind::Pose)?;
@@ -233,13 +234,13 @@ fn shutdown_joints(sdh: &mut SdhLink) -> Result<(), LinkError> {
         let off = sdh.set_power(&[false; NUM_AXES]);
         stop.and(off)
     };
-    match once(sdh) {
+    sdh.set_attempts(1);
+    let result = match once(sdh) {
         Ok(()) => Ok(()),
-        Err(_) => {
-            sdh.reopen()?;
-            once(sdh)
-        }
-    }
+        Err(_) => sdh.reopen().and_then(|()| once(sdh)),
+    };
+    sdh.set_attempts(super::sdh_link::ATTEMPTS);
+    result
 }
 
 impl HandBackend for Sdh2Hand {

@@ -206,54 +206,52 @@ impl PacketParser {
     /// The next complete packet, an error (after which parsing resumes), or `None` when more
     /// bytes are needed.
     pub fn next_packet(&mut self) -> Option<Result<DsaPacket, DsaError>> {
-        loop {
-            let start = self.buf.windows(3).position(|w| w == PREAMBLE);
-            let Some(start) = start else {
-                let keep = self
-                    .buf
-                    .iter()
-                    .rev()
-                    .take(2)
-                    .take_while(|&&b| b == 0xAA)
-                    .count();
-                let n = self.buf.len() - keep;
-                self.discard(n);
-                if self.discarded > MAX_PREAMBLE_SEARCH {
-                    let scanned = std::mem::take(&mut self.discarded);
-                    return Some(Err(DsaError::NoPreamble { scanned }));
-                }
-                return None;
-            };
-            self.discard(start);
-            let &[_, _, _, id, lo, hi, ..] = self.buf.as_slice() else {
-                return None;
-            };
-            let size = usize::from(u16::from_le_bytes([lo, hi]));
-            if size > MAX_PAYLOAD {
-                self.discard(1);
-                return Some(Err(DsaError::BadSize { id, size }));
+        let start = self.buf.windows(3).position(|w| w == PREAMBLE);
+        let Some(start) = start else {
+            let keep = self
+                .buf
+                .iter()
+                .rev()
+                .take(2)
+                .take_while(|&&b| b == 0xAA)
+                .count();
+            let n = self.buf.len() - keep;
+            self.discard(n);
+            if self.discarded > MAX_PREAMBLE_SEARCH {
+                let scanned = std::mem::take(&mut self.discarded);
+                return Some(Err(DsaError::NoPreamble { scanned }));
             }
-            let total = 6 + size + if size > 0 { 2 } else { 0 };
-            if self.buf.len() < total {
-                return None;
-            }
-            if size > 0 {
-                let computed = crc16(&self.buf[3..6 + size]);
-                let received = u16::from_le_bytes([self.buf[6 + size], self.buf[7 + size]]);
-                if computed != received {
-                    self.discard(1);
-                    return Some(Err(DsaError::Crc {
-                        id,
-                        computed,
-                        received,
-                    }));
-                }
-            }
-            let payload = self.buf[6..6 + size].to_vec();
-            self.buf.drain(..total);
-            self.discarded = 0;
-            return Some(Ok(DsaPacket { id, payload }));
+            return None;
+        };
+        self.discard(start);
+        let &[_, _, _, id, lo, hi, ..] = self.buf.as_slice() else {
+            return None;
+        };
+        let size = usize::from(u16::from_le_bytes([lo, hi]));
+        if size > MAX_PAYLOAD {
+            self.discard(1);
+            return Some(Err(DsaError::BadSize { id, size }));
         }
+        let total = 6 + size + if size > 0 { 2 } else { 0 };
+        if self.buf.len() < total {
+            return None;
+        }
+        if size > 0 {
+            let computed = crc16(&self.buf[3..6 + size]);
+            let received = u16::from_le_bytes([self.buf[6 + size], self.buf[7 + size]]);
+            if computed != received {
+                self.discard(1);
+                return Some(Err(DsaError::Crc {
+                    id,
+                    computed,
+                    received,
+                }));
+            }
+        }
+        let payload = self.buf[6..6 + size].to_vec();
+        self.buf.drain(..total);
+        self.discarded = 0;
+        Some(Ok(DsaPacket { id, payload }))
     }
 }
 

@@ -67,7 +67,7 @@ pub fn decode_frame(payload: &[u8]) -> Result<TactileFrame, DsaFrameError> {
         }
         return Ok(frame);
     }
-    if data.len() % 2 != 0 {
+    if !data.len().is_multiple_of(2) {
         return Err(DsaFrameError::RleMalformed {
             offset: payload.len() - 1,
         });

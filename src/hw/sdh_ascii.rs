@@ -52,6 +52,12 @@ pub mod codes {
     pub const SUCCESS: u8 = 0;
     /// Checksum error.
     pub const CHECKSUM_ERROR: u8 = 10;
+    /// Too few parameters.
+    pub const NOT_ENOUGH_PARAMS: u8 = 11;
+    /// Feature not supported.
+    pub const FEATURE_NOT_SUPPORTED: u8 = 4;
+    /// Command failed.
+    pub const CMD_FAILED: u8 = 17;
     /// Unknown command.
     pub const CMD_UNKNOWN: u8 = 13;
     /// Malformed command.

@@ -2,7 +2,7 @@
 //! with timeouts, retries (3 attempts, re-syncing in between) and the connect sequence.
 
 use super::link_error::LinkError;
-use super::sdh_ascii::{self, AsciiReply, LineAssembler, SdhLine};
+use super::sdh_ascii::{self, AsciiReply, LineAssembler, SdhAsciiError, SdhLine};
 use super::sdh_binary::{self, BINARY_VALUES, BinaryCommand};
 use super::sdh_types::{AxisState, ControllerKind, VelocityProfile};
 use super::transport::Transport;
@@ -34,6 +34,8 @@ pub struct SdhLink {
     rx: Vec<u8>,
     lines: LineAssembler,
     stats: LinkStats,
+    attempts: usize,
+    version: String,
 }
 
 fn command_name(cmd: &str) -> &str {
@@ -62,16 +64,29 @@ impl SdhLink {
             rx: Vec::new(),
             lines: LineAssembler::new(),
             stats: LinkStats::default(),
+            attempts: ATTEMPTS,
+            version: String::new(),
         };
         link.transport.write_all(b" \r\n")?;
         link.drain(Duration::from_millis(150), CONNECT_DRAIN_BYTES)?;
-        link.version()?;
+        link.version = link.version()?;
         Ok(link)
+    }
+
+    /// The firmware version read on connect.
+    pub fn firmware_version(&self) -> &str {
+        &self.version
     }
 
     /// Counters so far.
     pub fn stats(&self) -> LinkStats {
         self.stats
+    }
+
+    /// Attempts per command from now on (at least 1). Shutdown uses 1 so that a dead link
+    /// fails fast.
+    pub fn set_attempts(&mut self, attempts: usize) {
+        self.attempts = attempts.max(1);
     }
 
     /// Whether binary frames carry a CRC on this link.
@@ -159,7 +174,7 @@ impl SdhLink {
         mut attempt: impl FnMut(&mut Self) -> Result<T, LinkError>,
     ) -> Result<T, LinkError> {
         let mut last = None;
-        for k in 0..ATTEMPTS {
+        for k in 0..self.attempts {
             if k > 0 {
                 self.stats.retries += 1;
                 self.drain(RESYNC, usize::MAX)?;
@@ -187,10 +202,23 @@ impl SdhLink {
         let name = command_name(cmd);
         loop {
             let line = self.read_line(deadline, cmd)?;
-            let parsed = sdh_ascii::parse_line(&line).map_err(|e| LinkError::Protocol {
-                command: cmd.into(),
-                detail: e.to_string(),
-            })?;
+            let parsed = match sdh_ascii::parse_line(&line) {
+                Ok(p) => p,
+                // The form of the reply to `stop` is not documented: any plain line will do.
+                Err(SdhAsciiError::NotAReply { line }) if name == "stop" => {
+                    return Ok(AsciiReply {
+                        name: "STOP".into(),
+                        axis: None,
+                        text: line,
+                    });
+                }
+                Err(e) => {
+                    return Err(LinkError::Protocol {
+                        command: cmd.into(),
+                        detail: e.to_string(),
+                    });
+                }
+            };
             match parsed {
                 SdhLine::Empty => {}
                 SdhLine::Debug(_) => self.stats.debug_lines += 1,

@@ -1,0 +1,218 @@
+//! The virtual SDH2: serves the joint and tactile protocols over TCP (and pseudo-terminals)
+//! backed by the rapier simulation, reproduces the device behaviours of fact-sheet section 6,
+//! injects faults on request, and reports every command it received.
+
+mod faults;
+mod firmware;
+mod kinematic;
+mod report;
+mod server;
+mod tactile;
+
+pub use faults::{FaultAction, FaultChannel, FaultInjector, FaultKind, FaultPlan};
+pub use firmware::{ALIM_DEG_S2, FIRMWARE_VERSION, VLIM_DEG_S, VirtualSdh};
+pub use kinematic::KinematicHand;
+pub use report::{CommandRecord, EmulatorReport, MAX_LOGGED, OutOfLimit};
+pub use server::{EmulatorConfig, EmulatorHandle, PtyPaths, spawn};
+pub use tactile::{PRESENCE_QUERY, PUSH_PERIOD_S};
+
+use crate::backend::HandBackend;
+use crate::hand::JointVector;
+use clap::Args;
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// Options of `sdh2 emulate`.
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct EmulateArgs {
+    /// Address to listen on (use a loopback address unless you mean to expose the hand).
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    pub listen: IpAddr,
+    /// TCP port of the joint controller (0 = any free port).
+    #[arg(long, value_name = "N", default_value_t = 23)]
+    pub sdh_port: u16,
+    /// TCP port of the tactile controller (0 = any free port).
+    #[arg(long, value_name = "N", default_value_t = 13000)]
+    pub dsa_port: u16,
+    /// Scenario whose simulated world backs the virtual hand (default: the simulator default).
+    #[arg(long, value_name = "PATH")]
+    pub scenario: Option<PathBuf>,
+    /// Also serve both protocols on pseudo-terminals (prints the device paths; unix only).
+    #[arg(long)]
+    pub pty: bool,
+    /// Use the physics-free kinematic hand instead of rapier (fast link tests).
+    #[arg(long)]
+    pub kinematic: bool,
+    /// Inject this fault.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub fault: Option<FaultKind>,
+    /// Which controller the fault hits.
+    #[arg(long, value_enum, default_value = "sdh")]
+    pub fault_channel: FaultChannel,
+    /// Replies (or tactile packets) sent normally before the fault starts.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub fault_after: u64,
+    /// How many replies the fault affects (default: all from then on).
+    #[arg(long, value_name = "N")]
+    pub fault_count: Option<u64>,
+    /// Seed of the fault's random choices.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub fault_seed: u64,
+    /// Seconds before the tactile controller answers (the real one needs about 8).
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    pub boot_delay_s: f64,
+    /// Emit `@` debug lines like firmware before 0.0.3.1.
+    #[arg(long)]
+    pub debug_lines: bool,
+    /// Simulated seconds per wall-clock second.
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    pub time_scale: f64,
+    /// Stop after this many seconds (default: run until Ctrl-C).
+    #[arg(long, value_name = "S")]
+    pub duration_s: Option<f64>,
+}
+
+/// Why the emulator could not start.
+#[derive(Debug, Error)]
+pub enum EmulatorError {
+    /// A port could not be bound.
+    #[error("cannot listen on {addr}: {detail}")]
+    Bind {
+        /// The address.
+        addr: String,
+        /// Why.
+        detail: String,
+    },
+    /// A pseudo-terminal could not be created.
+    #[error("cannot create a pseudo-terminal: {detail}")]
+    Pty {
+        /// Why.
+        detail: String,
+    },
+    /// A bad option.
+    #[error("--{field} {detail}")]
+    Config {
+        /// The flag.
+        field: &'static str,
+        /// What is wrong.
+        detail: String,
+    },
+    /// The scenario could not be loaded.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// The simulation could not be built or failed.
+    #[error("simulation: {detail}")]
+    Simulation {
+        /// Why.
+        detail: String,
+    },
+}
+
+impl EmulateArgs {
+    /// The server configuration these options describe.
+    pub fn config(&self) -> Result<EmulatorConfig, EmulatorError> {
+        if let Some(d) = self.duration_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(EmulatorError::Config {
+                field: "duration-s",
+                detail: "must be positive".into(),
+            });
+        }
+        Ok(EmulatorConfig {
+            listen: self.listen,
+            sdh_port: self.sdh_port,
+            dsa_port: self.dsa_port,
+            pty: self.pty,
+            fault: self.fault.map(|kind| FaultPlan {
+                kind,
+                channel: self.fault_channel,
+                after: self.fault_after,
+                count: self.fault_count,
+                seed: self.fault_seed,
+            }),
+            boot_delay_s: self.boot_delay_s,
+            debug_lines: self.debug_lines,
+            time_scale: self.time_scale,
+            ..EmulatorConfig::default()
+        })
+    }
+
+    /// The hand behind the protocol: the scenario's simulated world (or the default one).
+    pub fn build_hand(&self) -> Result<Box<dyn HandBackend + Send>, EmulatorError> {
+        let sim = match &self.scenario {
+            Some(path) => {
+                let s = crate::scenario::Scenario::load(path)?;
+                s.world.sim_config(s.seed)
+            }
+            None => crate::sim::SimConfig::default(),
+        };
+        if self.kinematic {
+            return Ok(Box::new(KinematicHand::new(JointVector::from_deg(
+                sim.initial_joints_deg,
+            ))));
+        }
+        let hand = crate::sim::SimHand::new(&sim).map_err(|e| EmulatorError::Simulation {
+            detail: e.to_string(),
+        })?;
+        Ok(Box::new(hand))
+    }
+}
+
+/// `sdh2 emulate`: serve until Ctrl-C (or `--duration-s`), then print the report summary.
+pub fn run(args: &EmulateArgs) -> Result<(), EmulatorError> {
+    let config = args.config()?;
+    let hand = args.build_hand()?;
+    let handle = spawn(config, hand)?;
+    println!(
+        "virtual SDH2: joint controller on {}, tactile controller on {}",
+        handle.sdh_addr, handle.dsa_addr
+    );
+    if let Some(p) = &handle.pty {
+        println!(
+            "pseudo-terminals: --port {} --tactile-port {}",
+            p.sdh, p.dsa
+        );
+    }
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop.clone();
+    // If another handler is installed already, the emulator still ends on --duration-s.
+    let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
+    let start = Instant::now();
+    let limit = args.duration_s.map(Duration::from_secs_f64);
+    while !stop.load(std::sync::atomic::Ordering::Relaxed)
+        && limit.is_none_or(|l| start.elapsed() < l)
+    {
+        if let Some(e) = handle.sim_error() {
+            return Err(EmulatorError::Simulation { detail: e });
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let report = handle.shutdown();
+    print_summary(&report);
+    Ok(())
+}
+
+fn print_summary(r: &EmulatorReport) {
+    println!(
+        "received {} joint commands, {} tactile packets; sent {} frames; {} faults injected",
+        r.command_count, r.dsa_packets, r.frames_sent, r.faults_injected
+    );
+    println!("out-of-limit targets received: {}", r.out_of_limit.len());
+    println!(
+        "largest target step: {:.3} deg; largest simulation lag: {:.3} s",
+        r.max_target_step_deg, r.max_sim_lag_s
+    );
+    let last: Vec<&str> = r.last_commands(2).iter().map(|c| c.name.as_str()).collect();
+    println!(
+        "last commands: {} (stop and power-off: {})",
+        last.join(", "),
+        if r.ended_with_stop_and_power_off() {
+            "yes"
+        } else {
+            "no"
+        }
+    );
+}

@@ -1,0 +1,196 @@
+//! Link layers and the `Sdh2Hand` backend against the in-process virtual SDH2 over loopback.
+
+use sdh2_testbed::backend::HandBackend;
+use sdh2_testbed::emulator::{EmulatorConfig, EmulatorHandle, KinematicHand, spawn};
+use sdh2_testbed::hand::{Axis, JointVector};
+use sdh2_testbed::hw::dsa::Acquisition;
+use sdh2_testbed::hw::dsa_link::DsaLink;
+use sdh2_testbed::hw::sdh_link::SdhLink;
+use sdh2_testbed::hw::sdh_types::AxisState;
+use sdh2_testbed::hw::transport::TcpTransport;
+use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use std::time::Duration;
+
+const TIMEOUT: Duration = Duration::from_millis(500);
+
+fn q0() -> JointVector {
+    JointVector::from_deg([90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0])
+}
+
+fn emulator(config: EmulatorConfig) -> EmulatorHandle {
+    match spawn(config, Box::new(KinematicHand::new(q0()))) {
+        Ok(h) => h,
+        Err(e) => panic!("emulator did not start: {e}"),
+    }
+}
+
+fn args(h: &EmulatorHandle) -> HardwareArgs {
+    HardwareArgs {
+        tcp: Some("127.0.0.1".into()),
+        sdh_port: h.sdh_addr.port(),
+        dsa_port: h.dsa_addr.port(),
+        read_timeout_ms: 300,
+        tactile_boot_wait_s: 2.0,
+        ..HardwareArgs::default()
+    }
+}
+
+fn sdh_link(h: &EmulatorHandle) -> SdhLink {
+    let t = TcpTransport::connect("127.0.0.1", h.sdh_addr.port(), TIMEOUT)
+        .unwrap_or_else(|e| panic!("{e}"));
+    SdhLink::open(Box::new(t), TIMEOUT).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn sdh_link_reads_limits_moves_and_reports_states() {
+    let h = emulator(EmulatorConfig {
+        debug_lines: true,
+        ..EmulatorConfig::default()
+    });
+    let mut l = sdh_link(&h);
+    assert_eq!(l.version().ok().as_deref(), Some("0.0.3.3"));
+    assert_eq!(
+        l.velocity_limits().ok(),
+        Some([83.0, 140.0, 200.0, 140.0, 200.0, 140.0, 200.0])
+    );
+    let temps = l.temperatures().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(temps.len(), 9);
+    // Powered off: a move is refused with AXIS_DISABLED and states read DISABLED.
+    assert!(matches!(
+        l.move_to_targets(),
+        Err(sdh2_testbed::hw::LinkError::Device { code: 28, .. })
+    ));
+    assert_eq!(l.axis_states().ok(), Some([AxisState::Disabled; 7]));
+    l.set_power(&[true; 7]).unwrap_or_else(|e| panic!("{e}"));
+    let target = [90.0, 10.0, 20.0, -90.0, 0.0, -20.0, 20.0];
+    let before = l
+        .set_targets_get_actual(&target)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        (before[1] + 20.0).abs() < 0.5,
+        "the target is not applied before `m`"
+    );
+    let t = l.move_to_targets().unwrap_or_else(|e| panic!("{e}"));
+    // 30 deg at the default 40 deg/s
+    assert!((t - 0.75).abs() < 0.01, "duration {t}");
+    assert!(
+        l.stats().debug_lines >= 1,
+        "the @ line before the M reply was skipped"
+    );
+    assert_eq!(
+        l.axis_states().ok().map(|s| s[1]),
+        Some(AxisState::Positioning)
+    );
+    std::thread::sleep(Duration::from_millis(1200));
+    let now = l.actual_angles().unwrap_or_else(|e| panic!("{e}"));
+    assert!((now[1] - 10.0).abs() < 0.5, "axis 1 at {}", now[1]);
+    assert_eq!(l.axis_states().ok().map(|s| s[1]), Some(AxisState::Idle));
+    // Pose controller rejects negative velocities (E24 RANGE_ERROR).
+    assert!(matches!(
+        l.set_velocities(&[-1.0; 7]),
+        Err(sdh2_testbed::hw::LinkError::Device { code: 24, .. })
+    ));
+}
+
+#[test]
+fn con_resets_targets_to_the_actual_pose() {
+    let h = emulator(EmulatorConfig::default());
+    let mut l = sdh_link(&h);
+    l.set_targets(&[45.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap_or_else(|e| panic!("{e}"));
+    l.set_controller(sdh2_testbed::hw::sdh_types::ControllerKind::Pose)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let p = l.ascii("p").unwrap_or_else(|e| panic!("{e}"));
+    let v = p.vector::<7>().unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        (v[0] - 90.0).abs() < 1e-3 && (v[1] + 20.0).abs() < 1e-3,
+        "targets {v:?}"
+    );
+}
+
+#[test]
+fn dsa_link_opens_streams_and_single_shots() {
+    let h = emulator(EmulatorConfig::default());
+    let t = TcpTransport::connect("127.0.0.1", h.dsa_addr.port(), TIMEOUT)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (mut l, info) = DsaLink::open(Box::new(t), TIMEOUT, Duration::from_secs(1))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(info.controller.sw_version, 288);
+    assert_eq!(info.sensor.nb_matrices, 6);
+    let rows: Vec<u16> = info.matrices.iter().map(|m| m.cells_y).collect();
+    assert_eq!(rows, vec![14, 13, 14, 13, 14, 13]);
+    l.set_acquisition(Acquisition::Single, true)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(l.wait_frame().is_ok());
+    for rle in [true, false] {
+        l.set_acquisition(Acquisition::Push { framerate: 30 }, rle)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let a = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
+        let mut b = a.clone();
+        for _ in 0..10 {
+            b = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
+        }
+        // About 30 fps on average (single gaps jitter with the scheduler).
+        let dt = f64::from(b.timestamp_ms.saturating_sub(a.timestamp_ms)) / 10.0;
+        assert!(
+            (25.0..=45.0).contains(&dt),
+            "push-mode frames {dt} ms apart on average"
+        );
+        // Reconfiguring while streaming: frames interleave with the acknowledgement.
+        l.set_acquisition(Acquisition::Stop, rle)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    assert!(l.stats().frames >= 5);
+}
+
+#[test]
+fn sdh2_hand_connects_drives_and_stops_with_power_off() {
+    let h = emulator(EmulatorConfig::default());
+    let mut hand =
+        Sdh2Hand::connect(&args(&h), &Sdh2Settings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let start = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
+    assert!((start.get(Axis::F1Proximal).to_degrees() + 20.0).abs() < 0.5);
+    let mut q = start;
+    for k in 0..40 {
+        q.set(Axis::F1Proximal, (-20.0 + 0.5 * k as f64).to_radians());
+        hand.command_targets(&q).unwrap_or_else(|e| panic!("{e}"));
+        hand.advance(0.01).unwrap_or_else(|e| panic!("{e}"));
+        let _ = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let end = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        (end.get(Axis::F1Proximal).to_degrees() + 0.5).abs() < 1.0,
+        "{}",
+        end.get(Axis::F1Proximal).to_degrees()
+    );
+    let frame = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(frame.cells.len(), 486);
+    // Out-of-limit targets are clamped before they are sent.
+    let mut wild = end;
+    wild.set(Axis::Base, 3.0);
+    hand.command_targets(&wild)
+        .unwrap_or_else(|e| panic!("{e}"));
+    hand.stop().unwrap_or_else(|e| panic!("{e}"));
+    hand.stop().unwrap_or_else(|e| panic!("{e}"));
+    drop(hand);
+    let r = h.shutdown();
+    assert!(r.out_of_limit.is_empty(), "{:?}", r.out_of_limit);
+    assert!(
+        r.ended_with_stop_and_power_off(),
+        "{:?}",
+        r.last_commands(3)
+    );
+    let names: Vec<&str> = r
+        .commands
+        .iter()
+        .map(|c| c.name.as_str())
+        .take(11)
+        .collect();
+    // ver, limits, pose controller, ramp profile, accelerations before velocities, current
+    // limits, hold the actual pose, power on.
+    let want = [
+        "ver", "vlim", "alim", "con", "vp", "a", "v", "ilim", "pos", "p", "power",
+    ];
+    assert_eq!(names, want);
+}
