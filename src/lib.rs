@@ -10,6 +10,8 @@ pub mod backend;
 pub mod hand;
 pub mod kinematics;
 pub mod sim;
+pub mod plot;
+pub mod record;
 pub mod tactile;
 pub mod controller;
 pub mod grasp;

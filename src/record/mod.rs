@@ -1,0 +1,23 @@
+//! rerun recordings of a run: the hand from its URDF, the object, contacts with friction
+//! cones, fingertip tactile images, step and physics time series, and the viewer layout.
+
+mod args;
+mod blueprint;
+mod draw;
+mod error;
+mod hand_model;
+mod paths;
+mod recorder;
+mod scene;
+mod setup;
+mod stl;
+mod tick;
+
+pub use args::{DEFAULT_CONNECT_URL, RerunArgs, RerunSink};
+pub use blueprint::blueprint;
+pub use draw::{cell_rgba, friction_cone_strips, tactile_counts, tactile_rgba};
+pub use error::RecordError;
+pub use hand_model::{HandModel, LinkVisual, ModelError, VisualShape, WORLD_FROM_PALM_M};
+pub use recorder::{APPLICATION_ID, Recorder, SIM_TIME_TIMELINE, STEP_TIMELINE, recording_id};
+pub use scene::{ContactSample, ObjectVisual, SceneSetup, TickSample};
+pub use stl::{StlError, parse_stl, read_stl};

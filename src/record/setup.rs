@@ -1,0 +1,178 @@
+//! [`Recorder::log_setup`]: the static scene (hand visuals, object geometry, gravity).
+
+use super::draw::{flat_mesh, rotation_z_to};
+use super::error::RecordError;
+use super::hand_model::{HandModel, VisualShape, WORLD_FROM_PALM_M};
+use super::paths;
+use super::recorder::Recorder;
+use super::scene::{ObjectVisual, SceneSetup};
+use nalgebra::Isometry3;
+
+/// Metres per millimetre.
+pub(super) const M_PER_MM: f64 = 1e-3;
+/// Length of the gravity arrow, m.
+const GRAVITY_ARROW_M: f64 = 0.05;
+/// Colour of visuals without a URDF material.
+const DEFAULT_LINK_RGBA: [u8; 4] = [160, 160, 170, 255];
+/// Colour of the object.
+const OBJECT_RGBA: [u8; 4] = [200, 150, 90, 200];
+
+/// A pose as a rerun transform (translation in metres).
+pub(super) fn transform(iso: &Isometry3<f64>) -> rerun::Transform3D {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords;
+    rerun::Transform3D::from_translation_rotation(
+        [t.x as f32, t.y as f32, t.z as f32],
+        rerun::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32]),
+    )
+}
+
+fn color([r, g, b, a]: [u8; 4]) -> rerun::Color {
+    rerun::Color::from_unmultiplied_rgba(r, g, b, a)
+}
+
+fn mm_to_m(v: [f64; 3]) -> [f32; 3] {
+    v.map(|c| (c * M_PER_MM) as f32)
+}
+
+impl Recorder {
+    /// Log the static scene once: the view coordinates, the hand's visuals from its URDF, the
+    /// object's geometry and gravity. Remembers the friction coefficient for the cones.
+    pub fn log_setup(&mut self, setup: &SceneSetup) -> Result<(), RecordError> {
+        self.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        let hand = HandModel::load(&setup.urdf_path)?;
+        self.log_static(
+            paths::HAND,
+            &rerun::Transform3D::from_translation(WORLD_FROM_PALM_M.map(|c| c as f32)),
+        )?;
+        self.log_hand_visuals(&hand)?;
+        self.hand = Some(hand);
+        self.friction_coefficient = if setup.friction_coefficient.is_finite() {
+            setup.friction_coefficient.abs()
+        } else {
+            0.0
+        };
+        if let Some(object) = &setup.object {
+            self.log_object_visual(object)?;
+        }
+        let g = setup.gravity_m_s2;
+        let g_norm = g.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if g_norm.is_finite() && g_norm > 1e-9 {
+            self.up = g.map(|c| -c / g_norm);
+            let arrow = g.map(|c| (c / g_norm * GRAVITY_ARROW_M) as f32);
+            self.log_static(
+                paths::GRAVITY,
+                &rerun::Arrows3D::from_vectors([arrow])
+                    .with_origins([[0.0f32, 0.0, 0.0]])
+                    .with_labels(["gravity"])
+                    .with_colors([color([120, 120, 255, 255])]),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn log_hand_visuals(&self, hand: &HandModel) -> Result<(), RecordError> {
+        let mut per_link = vec![0usize; hand.link_names().len()];
+        for v in hand.visuals() {
+            let link_name = &hand.link_names()[v.link];
+            let entity = paths::link_visual(link_name, per_link[v.link]);
+            per_link[v.link] += 1;
+            self.log_static(&entity, &transform(&v.link_from_visual))?;
+            let c = color(v.rgba.unwrap_or(DEFAULT_LINK_RGBA));
+            match &v.shape {
+                VisualShape::Box { half_sizes_m } => self.log_static(
+                    &entity,
+                    &rerun::Boxes3D::from_half_sizes([*half_sizes_m])
+                        .with_colors([c])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                )?,
+                VisualShape::Cylinder { radius_m, length_m } => self.log_static(
+                    &entity,
+                    &rerun::Cylinders3D::from_lengths_and_radii([*length_m], [*radius_m])
+                        .with_colors([c])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                )?,
+                VisualShape::Capsule { radius_m, length_m } => self.log_static(
+                    &entity,
+                    // rerun's capsule starts at the origin; the URDF's is centred.
+                    &rerun::Capsules3D::from_lengths_and_radii([*length_m], [*radius_m])
+                        .with_translations([[0.0, 0.0, -0.5 * length_m]])
+                        .with_colors([c]),
+                )?,
+                VisualShape::Sphere { radius_m } => self.log_static(
+                    &entity,
+                    &rerun::Ellipsoids3D::from_radii([*radius_m])
+                        .with_colors([c])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                )?,
+                VisualShape::Mesh { triangles_m, .. } => {
+                    let (positions, normals) = flat_mesh(triangles_m);
+                    self.log_static(
+                        &entity,
+                        &rerun::Mesh3D::new(positions)
+                            .with_vertex_normals(normals)
+                            .with_albedo_factor(c.0),
+                    )?
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn log_object_visual(&self, object: &ObjectVisual) -> Result<(), RecordError> {
+        let c = color(OBJECT_RGBA);
+        match object {
+            ObjectVisual::Cylinder {
+                radius_mm,
+                length_mm,
+                axis,
+            } => {
+                let rotation = rerun::Quaternion::from_xyzw(rotation_z_to(*axis));
+                self.log_static(
+                    paths::OBJECT_SHAPE,
+                    &rerun::Transform3D::from_rotation(rotation),
+                )?;
+                self.log_static(
+                    paths::OBJECT_SHAPE,
+                    &rerun::Cylinders3D::from_lengths_and_radii(
+                        [(length_mm * M_PER_MM) as f32],
+                        [(radius_mm * M_PER_MM) as f32],
+                    )
+                    .with_colors([c])
+                    .with_fill_mode(rerun::FillMode::Solid),
+                )
+            }
+            ObjectVisual::Ellipsoid { semi_axes_mm } => self.log_static(
+                paths::OBJECT_SHAPE,
+                &rerun::Ellipsoids3D::from_half_sizes([mm_to_m(*semi_axes_mm)])
+                    .with_colors([c])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            ),
+            ObjectVisual::Mesh {
+                vertices_mm,
+                triangles,
+            } => {
+                let mut soup = Vec::with_capacity(triangles.len());
+                for (t, tri) in triangles.iter().enumerate() {
+                    let corner = |i: u32| {
+                        vertices_mm.get(i as usize).map(|v| mm_to_m(*v)).ok_or(
+                            RecordError::ObjectMeshIndex {
+                                triangle: t,
+                                index: i,
+                                vertices: vertices_mm.len(),
+                            },
+                        )
+                    };
+                    soup.push([corner(tri[0])?, corner(tri[1])?, corner(tri[2])?]);
+                }
+                let (positions, normals) = flat_mesh(&soup);
+                self.log_static(
+                    paths::OBJECT_SHAPE,
+                    &rerun::Mesh3D::new(positions)
+                        .with_vertex_normals(normals)
+                        .with_albedo_factor(c.0),
+                )
+            }
+        }
+    }
+}
