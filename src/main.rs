@@ -3,10 +3,30 @@
 use clap::Parser;
 use sdh2_testbed::cli::{self, Cli, Command};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 fn main() -> ExitCode {
     let args = Cli::parse();
     match args.command {
+        Command::Run(r) => {
+            let cancel = Arc::new(AtomicBool::new(false));
+            let flag = Arc::clone(&cancel);
+            if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+                eprintln!("sdh2 run: warning: cannot install the Ctrl-C handler: {e}");
+            }
+            match cli::run::execute(&r, cancel) {
+                Ok(code) => ExitCode::from(code),
+                Err(e) => {
+                    eprintln!("sdh2 run: {e}");
+                    ExitCode::from(e.exit_code())
+                }
+            }
+        }
+        Command::Check(c) => {
+            let bad = cli::check::execute(&c);
+            ExitCode::from(if bad == 0 { cli::EXIT_OK } else { cli::EXIT_BAD_INPUT })
+        }
         Command::Kin(k) => match cli::kin::run(&k) {
             Ok(line) => {
                 println!("{line}");

@@ -201,7 +201,8 @@ fn stop_request_ends_at_the_next_step() {
         }
     });
     assert_eq!(log.stop, Some(StopReason::StopRequested));
-    assert_eq!(log.records.len(), 9);
+    // Requested after step 7 was accepted: step 8 is never sensed.
+    assert_eq!(log.records.len(), 8);
 }
 
 #[test]

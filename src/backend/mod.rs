@@ -81,6 +81,19 @@ pub struct ObjectState {
     pub velocity_mm_s: [f64; 3],
 }
 
+/// A contact the physics engine reports (simulator only; for plots, never for control).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundTruthContact {
+    /// Tactile matrix of the pad (2 * sdh_finger + part).
+    pub matrix: usize,
+    /// Contact point, paper world frame, mm.
+    pub point_mm: [f64; 3],
+    /// Unit normal from the pad toward the object, paper world frame.
+    pub normal: [f64; 3],
+    /// Normal force, N.
+    pub force_n: f64,
+}
+
 /// A push on the object, for scripted disturbances (simulator only).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Disturbance {
@@ -131,6 +144,10 @@ pub trait HandBackend {
             what: "disturbances",
         })
     }
+    /// The physics engine's contacts on the pads, if the backend has them.
+    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
+        Vec::new()
+    }
 }
 
 impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
@@ -163,5 +180,8 @@ impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
     }
     fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
         (**self).disturb(d)
+    }
+    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
+        (**self).ground_truth_contacts()
     }
 }

@@ -1,6 +1,6 @@
 //! Safety as a wrapper: joint limits and a per-command step bound, for any backend.
 
-use super::{BackendError, Disturbance, HandBackend, ObjectState};
+use super::{BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState};
 use crate::hand::{Axis, JointLimits, JointVector};
 use crate::tactile::TactileFrame;
 use thiserror::Error;
@@ -141,5 +141,8 @@ impl<B: HandBackend> HandBackend for SafeHand<B> {
     }
     fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
         self.inner.disturb(d)
+    }
+    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
+        self.inner.ground_truth_contacts()
     }
 }

@@ -1,6 +1,8 @@
 //! The `sdh2` command line: argument types and one module per subcommand.
 
+pub mod check;
 pub mod kin;
+pub mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -25,9 +27,14 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a scenario headless and judge it against its expected outcome.
+    Run(Box<run::RunArgs>),
+    /// Validate scenario files without running them.
+    Check(check::CheckArgs),
     /// Finger kinematics of the paper, for calibrating a real hand.
     #[command(subcommand)]
     Kin(kin::KinCommand),
+
 }
 
 /// Parse a finite f64 (rejects NaN and infinities with a clear message).

@@ -106,8 +106,8 @@ impl Controller {
         self.last.map_or(0, |a| a.record.k)
     }
 
-    /// The paper's stop signal: takes effect at the next step boundary (at once before the
-    /// grasp is complete).
+    /// The paper's stop signal: takes effect before the next step is sensed (at once before
+    /// the grasp is complete); the fingers hold their last targets.
     pub fn request_stop(&mut self) {
         self.stop_requested = true;
     }
@@ -203,10 +203,14 @@ impl Controller {
                 grasp_force_n: grasp_force,
             }]);
         }
+        // Each finger approaches until its pad touches; once both touch, both squeeze
+        // together until F reaches Fd. No finger pushes the object alone.
+        let touch = p.contact_min_force_n.max(1e-9);
         let limit = p.close_limit_deg.to_radians();
         let mut q = self.commanded;
         for f in Finger::BOTH {
-            if forces[f.index()] >= p.desired_force_n {
+            let advance = if touching { grasp_force < p.desired_force_n } else { forces[f.index()] < touch };
+            if !advance {
                 continue;
             }
             let base = 2 * f.index();
@@ -225,6 +229,10 @@ impl Controller {
     /// Sense step k, accept or roll back, then plan the move to k+1.
     fn sense(&mut self, obs: &Observation) -> Command {
         let p = self.params.clone();
+        if self.stop_requested {
+            // The paper's loop checks its stop signal before sensing the next step.
+            return self.finish(StopReason::StopRequested, Vec::new());
+        }
         for f in Finger::BOTH {
             let pad = obs.pads[f.index()];
             if !pad.in_contact || pad.force_n < p.contact_min_force_n {
@@ -287,9 +295,6 @@ impl Controller {
             commanded: self.commanded,
         });
         let mut events = vec![Event::StepAccepted(record)];
-        if self.stop_requested {
-            return self.finish(StopReason::StopRequested, events);
-        }
         if self.k >= p.max_steps {
             return self.finish(StopReason::StepLimit { steps: self.k }, events);
         }

@@ -27,7 +27,7 @@ impl Default for SettleParams {
 
 /// Parameters of the controller. Forces in newtons, distances in mm, angles in degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct ControllerParams {
     /// Fd: grasp force that ends the grasp phase (Eq. 15), N. The paper's "20 uN" is a typo.
     pub desired_force_n: f64,
@@ -47,7 +47,8 @@ pub struct ControllerParams {
     pub max_steps: u32,
     /// Tolerance on "Qc worsened": Qc_k > Qc_(k-1) + this stops the run.
     pub qc_tolerance: f64,
-    /// A pad with less force than this counts as not in contact, N.
+    /// A pad with less force than this counts as not in contact; during the grasp each
+    /// finger approaches until its pad reads this much, then both squeeze together, N.
     pub contact_min_force_n: f64,
     /// Wide-open pose [theta2, theta3, theta5, theta6] the grasp starts from, degrees.
     pub open_deg: [f64; 4],

@@ -1,0 +1,111 @@
+//! `sdh2 run`: one scenario, headless, on the simulator or the real hand.
+
+use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use crate::backend::{BackendKind, HandBackend, SafeHand, SafetyLimits};
+use crate::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use crate::runner::{ProgressObserver, RunObserver, RunSummary, run};
+use crate::scenario::Scenario;
+use crate::sim::SimHand;
+use crate::tactile::ContactExtraction;
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+/// `sdh2 run` arguments.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Backend to run on (default: the scenario's own, normally `sim`).
+    #[arg(long, value_enum)]
+    pub backend: Option<BackendKind>,
+    /// Seed of every random process (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write the run's summary as JSON to this file.
+    #[arg(long, value_name = "PATH")]
+    pub summary: Option<PathBuf>,
+    /// Write the paper's figures (Qc and joints against the step) into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// How to reach the real hand (`--backend sdh2`).
+    #[command(flatten, next_help_heading = "Real hand (--backend sdh2)")]
+    pub hardware: HardwareArgs,
+}
+
+/// A failure of `sdh2 run` with the exit status it maps to.
+#[derive(Debug, thiserror::Error)]
+pub enum RunCommandError {
+    /// Bad input: exit 2.
+    #[error("{0}")]
+    BadInput(String),
+    /// Backend failure: exit 3.
+    #[error("{0}")]
+    Backend(String),
+}
+
+impl RunCommandError {
+    /// The process exit status.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            RunCommandError::BadInput(_) => EXIT_BAD_INPUT,
+            RunCommandError::Backend(_) => EXIT_BACKEND,
+        }
+    }
+}
+
+fn write_file(path: &Path, what: &str, bytes: &[u8]) -> Result<(), RunCommandError> {
+    std::fs::write(path, bytes)
+        .map_err(|e| RunCommandError::BadInput(format!("{}: cannot write the {what}: {e}", path.display())))
+}
+
+/// Run the scenario; returns the exit status (0 met, 1 not met) after printing the summary.
+pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommandError> {
+    let scenario = Scenario::load(&args.scenario).map_err(|e| RunCommandError::BadInput(e.to_string()))?;
+    let seed = args.seed.unwrap_or(scenario.seed);
+    let kind = args.backend.unwrap_or(scenario.backend);
+    let safety = SafetyLimits::sdh2(scenario.control.max_target_step_deg);
+    // Validate everything that can be bad input before touching a backend.
+    let hw_config = match kind {
+        BackendKind::Sdh2 => Some(args.hardware.validate().map_err(|e| RunCommandError::BadInput(e.to_string()))?),
+        BackendKind::Sim => None,
+    };
+    let (mut backend, extraction): (Box<dyn HandBackend>, ContactExtraction) = match hw_config {
+        None => {
+            let config = scenario.world.sim_config(seed);
+            let hand = SimHand::new(&config).map_err(|e| RunCommandError::Backend(format!("simulator: {e}")))?;
+            let t = &config.tactile;
+            let extraction = ContactExtraction {
+                threshold: t.threshold_counts,
+                newtons_per_count: t.newtons_per_count,
+                min_cells: 1,
+            };
+            (Box::new(SafeHand::new(hand, safety)), extraction)
+        }
+        Some(cfg) => {
+            let h = &scenario.hardware;
+            let settings = Sdh2Settings { move_current_a: h.current_limit_a, ..Sdh2Settings::default() };
+            let hand = Sdh2Hand::connect_config(&cfg, &settings)
+                .map_err(|e| RunCommandError::Backend(format!("sdh2: {e}")))?;
+            let extraction = ContactExtraction {
+                threshold: h.threshold_counts,
+                newtons_per_count: h.newtons_per_count,
+                min_cells: 1,
+            };
+            (Box::new(SafeHand::new(hand, safety)), extraction)
+        }
+    };
+    let mut progress = ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
+    let outcome = run(&scenario, &mut backend, &extraction, &mut progress as &mut dyn RunObserver, &cancel)
+        .map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
+    let summary = RunSummary::new(&scenario, kind.name(), seed, &outcome);
+    print!("{}", summary.human());
+    if let Some(path) = &args.summary {
+        let json = serde_json::to_vec_pretty(&summary)
+            .map_err(|e| RunCommandError::BadInput(format!("cannot encode the summary: {e}")))?;
+        write_file(path, "summary", &json)?;
+    }
+    Ok(if summary.expected_met { EXIT_OK } else { EXIT_FAILED })
+}

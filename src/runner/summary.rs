@@ -1,0 +1,108 @@
+//! The machine-readable summary of a run (`--summary PATH`) and its short human form.
+
+use super::run_loop::RunOutcome;
+use crate::scenario::{ExpectationCheck, Scenario, check_expectation};
+use serde::Serialize;
+
+/// Everything a script needs to judge or plot a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Backend name.
+    pub backend: String,
+    /// Seed in force.
+    pub seed: u64,
+    /// Stop reason (snake_case; `time_limit` when cut off).
+    pub stop_reason: String,
+    /// The stop reason in words.
+    pub stop_detail: String,
+    /// Whether the object left the grasp.
+    pub object_dropped: bool,
+    /// Accepted manipulation steps (step 0 not counted).
+    pub steps: u32,
+    /// Qc per accepted step, step 0 first.
+    pub qc: Vec<f64>,
+    /// Sensed [theta2, theta3, theta5, theta6] per accepted step, degrees.
+    pub joints_deg: Vec<[f64; 4]>,
+    /// Grasp force F per accepted step, N.
+    pub grasp_force_n: Vec<f64>,
+    /// Sensed [cgx1, cgx2] per accepted step, mm.
+    pub cgx_mm: Vec<[f64; 2]>,
+    /// Contact distance d per accepted step, mm.
+    pub distance_mm: Vec<f64>,
+    /// Backend time of the whole run, s.
+    pub sim_time_s: f64,
+    /// Whether the scenario's expected outcome was met.
+    pub expected_met: bool,
+    /// The expectations that were not met.
+    pub failures: Vec<String>,
+    /// Scripted events that fired.
+    pub events: Vec<String>,
+    /// Warnings raised during the run.
+    pub warnings: Vec<String>,
+}
+
+impl RunSummary {
+    /// Summarise `outcome` of `scenario` on `backend` with `seed`.
+    pub fn new(scenario: &Scenario, backend: &str, seed: u64, outcome: &RunOutcome) -> Self {
+        let r = &outcome.records;
+        let qc: Vec<f64> = r.iter().map(|s| s.qc).collect();
+        let joints: Vec<[f64; 4]> = r.iter().map(|s| s.joints_deg).collect();
+        let check: ExpectationCheck =
+            check_expectation(&scenario.expect, outcome.stop_name(), outcome.object_dropped, &qc, &joints);
+        RunSummary {
+            scenario: scenario.name.clone(),
+            backend: backend.to_owned(),
+            seed,
+            stop_reason: outcome.stop_name().to_owned(),
+            stop_detail: outcome.stop_detail(),
+            object_dropped: outcome.object_dropped,
+            steps: r.len().saturating_sub(1) as u32,
+            qc,
+            joints_deg: joints,
+            grasp_force_n: r.iter().map(|s| s.grasp_force_n).collect(),
+            cgx_mm: r.iter().map(|s| s.cgx_mm).collect(),
+            distance_mm: r.iter().map(|s| s.distance_mm).collect(),
+            sim_time_s: outcome.time_s,
+            expected_met: check.met(),
+            failures: check.failures,
+            events: outcome.fired.clone(),
+            warnings: outcome.warnings.clone(),
+        }
+    }
+
+    /// A few lines for a person.
+    pub fn human(&self) -> String {
+        let qc = match (self.qc.first(), self.qc.last()) {
+            (Some(a), Some(b)) => format!("{a:.4} -> {b:.4}"),
+            _ => "n/a (no grasp)".to_owned(),
+        };
+        let mut s = format!(
+            "scenario {} on {} (seed {})\n  stop:   {} ({})\n  steps:  {}\n  Qc:     {}\n  object: {}\n  time:   {:.2} s\n",
+            self.scenario,
+            self.backend,
+            self.seed,
+            self.stop_reason,
+            self.stop_detail,
+            self.steps,
+            qc,
+            if self.object_dropped { "dropped" } else { "held" },
+            self.sim_time_s,
+        );
+        for e in &self.events {
+            s.push_str(&format!("  event:  {e}\n"));
+        }
+        for w in &self.warnings {
+            s.push_str(&format!("  warning: {w}\n"));
+        }
+        if self.expected_met {
+            s.push_str("  result: expected outcome met\n");
+        } else {
+            for f in &self.failures {
+                s.push_str(&format!("  NOT MET: {f}\n"));
+            }
+        }
+        s
+    }
+}
