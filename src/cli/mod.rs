@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod kin;
+pub mod recording;
 pub mod run;
 
 use clap::{Parser, Subcommand};

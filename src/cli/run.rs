@@ -3,7 +3,9 @@
 use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::backend::{BackendKind, HandBackend, SafeHand, SafetyLimits};
 use crate::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
-use crate::runner::{ProgressObserver, RunObserver, RunSummary, run};
+use super::recording::{self, RecordingObserver};
+use crate::record::Recorder;
+use crate::runner::{ProgressObserver, RunSummary, run};
 use crate::scenario::Scenario;
 use crate::sim::SimHand;
 use crate::tactile::ContactExtraction;
@@ -33,6 +35,9 @@ pub struct RunArgs {
     /// How to reach the real hand (`--backend sdh2`).
     #[command(flatten, next_help_heading = "Real hand (--backend sdh2)")]
     pub hardware: HardwareArgs,
+    /// Rerun recording (rerun's own flags; with none of them nothing is recorded).
+    #[command(flatten, next_help_heading = "Rerun recording")]
+    pub rerun: crate::record::RerunArgs,
 }
 
 /// A failure of `sdh2 run` with the exit status it maps to.
@@ -72,6 +77,12 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         BackendKind::Sdh2 => Some(args.hardware.validate().map_err(|e| RunCommandError::BadInput(e.to_string()))?),
         BackendKind::Sim => None,
     };
+    let mut recorder = Recorder::from_args(&args.rerun, &scenario.name, seed)
+        .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
+    if let Some(r) = recorder.as_mut() {
+        r.log_setup(&recording::scene(&scenario))
+            .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
+    }
     let (mut backend, extraction): (Box<dyn HandBackend>, ContactExtraction) = match hw_config {
         None => {
             let config = scenario.world.sim_config(seed);
@@ -98,14 +109,34 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         }
     };
     let mut progress = ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
-    let outcome = run(&scenario, &mut backend, &extraction, &mut progress as &mut dyn RunObserver, &cancel)
-        .map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
+    let (outcome, record_error) = match recorder.as_mut() {
+        Some(r) => {
+            let mut rec = RecordingObserver::new(r);
+            let outcome = run(&scenario, &mut backend, &extraction, &mut (&mut progress, &mut rec), &cancel);
+            (outcome, rec.error)
+        }
+        None => (run(&scenario, &mut backend, &extraction, &mut progress, &cancel), None),
+    };
+    let outcome = outcome.map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
+    if let Some(e) = record_error {
+        return Err(RunCommandError::Backend(format!("rerun: the recording is incomplete: {e}")));
+    }
+    if let Some(r) = recorder {
+        r.finish().map_err(|e| RunCommandError::Backend(format!("rerun: {e}")))?;
+    }
     let summary = RunSummary::new(&scenario, kind.name(), seed, &outcome);
     print!("{}", summary.human());
     if let Some(path) = &args.summary {
         let json = serde_json::to_vec_pretty(&summary)
             .map_err(|e| RunCommandError::BadInput(format!("cannot encode the summary: {e}")))?;
         write_file(path, "summary", &json)?;
+    }
+    if let Some(dir) = &args.plot {
+        let files = crate::plot::write_figures(&outcome.records, dir, &scenario.name)
+            .map_err(|e| RunCommandError::BadInput(e.to_string()))?;
+        for f in files {
+            println!("  figure: {}", f.display());
+        }
     }
     Ok(if summary.expected_met { EXIT_OK } else { EXIT_FAILED })
 }
