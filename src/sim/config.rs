@@ -440,7 +440,19 @@ impl ObjectSpec {
     }
 }
 
-/// How one solver contact's force is spread over the texels around it.
+/// Which contact-patch model turns solver contacts into texel values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PatchModelKind {
+    /// The pad is a compliant skin `skin_depth_mm` thick: texels share the pad's solver
+    /// normal force in proportion to how far the exact object reaches into the skin at their
+    /// centres. Smooth as the object rolls, whatever the hull resolution (default).
+    Skin,
+    /// Each solver contact point's force is spread with the B-spline `patch_kernel`.
+    Kernel,
+}
+
+/// How one solver contact's force is spread over the texels around it (`Kernel` model).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PatchKernel {
@@ -452,13 +464,13 @@ pub enum PatchKernel {
     Cubic,
 }
 
-/// The tactile-pad model: sensitivity, threshold, noise and frame rate.
+/// The tactile-pad model: patch model, sensitivity, threshold, noise and frame rate.
 ///
-/// The patch model spreads each solver contact's normal force over the texels with a
-/// separable B-spline kernel on the texel grid. B-splines sum to one and reproduce linear
-/// functions on a uniform grid, so a contact away from the pad edges is read back by
-/// `tactile::extract_contact` at exactly its position and force (before threshold, noise and
-/// 12-bit quantisation).
+/// Either patch model shares out exactly the solver's normal force on the pad (minus what
+/// falls off the sensing area or on masked cells), so `tactile::extract_contact` with the
+/// same `newtons_per_count` reads the force back. The `Kernel` model's B-splines sum to one
+/// and reproduce linear functions on the texel grid, so an isolated contact away from the
+/// edges is also read back at exactly its position (before threshold, noise and rounding).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TactileOptions {
@@ -470,7 +482,11 @@ pub struct TactileOptions {
     pub noise_std_counts: f64,
     /// Rate at which new frames appear; frames are held in between, Hz.
     pub frame_rate_hz: f64,
-    /// Spread of one contact over the texels.
+    /// The contact-patch model.
+    pub patch_model: PatchModelKind,
+    /// Thickness of the compliant skin of the `Skin` model, mm.
+    pub skin_depth_mm: f64,
+    /// Spread of one contact over the texels (`Kernel` model).
     pub patch_kernel: PatchKernel,
     /// Contact points further than this from the pad surface (inside or outside) are not
     /// sensed (contacts on the back or the sides of a link), mm.
@@ -484,6 +500,8 @@ impl Default for TactileOptions {
             threshold_counts: 10,
             noise_std_counts: 2.0,
             frame_rate_hz: 30.0,
+            patch_model: PatchModelKind::Skin,
+            skin_depth_mm: 1.0,
             patch_kernel: PatchKernel::Quadratic,
             max_surface_distance_mm: 3.0,
         }
@@ -509,6 +527,7 @@ impl TactileOptions {
             "must be finite and within 0..1000",
         )?;
         check_positive("tactile.frame_rate_hz", self.frame_rate_hz, 1e5)?;
+        check_positive("tactile.skin_depth_mm", self.skin_depth_mm, 20.0)?;
         check_positive(
             "tactile.max_surface_distance_mm",
             self.max_surface_distance_mm,
@@ -567,7 +586,7 @@ colour = "red"
             toml::from_str::<ObjectShape>(ok).ok(),
             Some(ObjectShape::Sphere { radius_mm: 10.0 })
         );
-        let text = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\npatch_kernel = \"cubic\"\nmax_surface_distance_mm = 3.0\nsensitivity = 0.5\n";
+        let text = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\npatch_model = \"kernel\"\nskin_depth_mm = 1.0\npatch_kernel = \"cubic\"\nmax_surface_distance_mm = 3.0\nsensitivity = 0.5\n";
         assert!(toml::from_str::<TactileOptions>(text).is_err());
     }
 }

@@ -1,9 +1,14 @@
 //! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
 //! recordings (link poses, object pose, ground-truth solver contacts, visual shapes).
 
-use super::config::{ObjectShape, SimConfig, SimConfigError};
+use super::config::{ObjectShape, PatchModelKind, SimConfig, SimConfigError};
 use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
+use super::skin::{SkinSample, object_sdf_mm, skin_samples};
+
+/// The skin model only looks this far (mm, along and across the pad) beyond the solver's
+/// contact points for the patch.
+const SKIN_SEARCH_MM: f64 = 10.0;
 use super::world::{BuildError, RawContact, World, mm};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
@@ -29,6 +34,12 @@ pub enum SimError {
         /// What failed.
         detail: String,
     },
+    /// The object can only be moved by hand while it is still a fixture.
+    #[error("the object was already released; it can no longer be moved as a fixture")]
+    ObjectReleased,
+    /// A pose that is not finite.
+    #[error("a fixture pose must be finite")]
+    NonFinitePose,
     /// A body left the finite numbers (the physics blew up).
     #[error("the simulation diverged at t = {time_s} s: {what} is not finite")]
     Diverged {
@@ -118,6 +129,9 @@ pub struct SimHand {
     force_until_step: Option<u64>,
     contacts: Vec<RawContact>,
     samples: Vec<RawContact>,
+    skin: Vec<Vec<SkinSample>>,
+    pad_force_n: Vec<f64>,
+    weights: Vec<f64>,
 }
 
 impl SimHand {
@@ -126,6 +140,12 @@ impl SimHand {
         config.validate()?;
         let model = HandModel::sdh2()?;
         let world = World::build(&model, config)?;
+        let skin: Vec<Vec<SkinSample>> = world
+            .pads
+            .iter()
+            .map(|p| MatrixLayout::of(p.matrix).map_or_else(Vec::new, |m| skin_samples(&m)))
+            .collect();
+        let pads = world.pads.len();
         let q0 = JointVector::from_deg(config.initial_joints_deg);
         let mut hand = SimHand {
             config: config.clone(),
@@ -141,6 +161,9 @@ impl SimHand {
             force_until_step: None,
             contacts: Vec::new(),
             samples: Vec::new(),
+            skin,
+            pad_force_n: vec![0.0; pads],
+            weights: Vec::new(),
         };
         hand.patch.maybe_publish(0.0);
         Ok(hand)
@@ -173,7 +196,9 @@ impl SimHand {
         self.steps += 1;
         self.world
             .raw_contacts(&mut self.contacts, &mut self.samples);
-        self.update_tactile();
+        if self.patch.due(self.elapsed_s()) {
+            self.update_tactile();
+        }
         if !self.released {
             let f = self.finger_forces_n();
             if f[0] >= self.config.physics.object_release_force_n
@@ -211,18 +236,101 @@ impl SimHand {
     fn update_tactile(&mut self) {
         self.patch.clear();
         let max_d = self.config.tactile.max_surface_distance_mm;
-        for c in &self.samples {
-            let pad = self.world.pads[c.pad];
-            let (Some(layout), Some(pose)) = (
-                MatrixLayout::of(pad.matrix),
-                self.world.link_pose_mm(pad.link),
-            ) else {
+        let skin = self.config.tactile.patch_model == PatchModelKind::Skin;
+        let object_from_world = self
+            .world
+            .pw
+            .bodies
+            .get(self.world.object_body)
+            .map(|b| super::world::from_pose(b.position()).inverse());
+        self.pad_force_n.iter_mut().for_each(|f| *f = 0.0);
+        if skin {
+            for c in &self.contacts {
+                let pad = self.world.pads[c.pad];
+                let (Some(layout), Some(pose)) = (
+                    MatrixLayout::of(pad.matrix),
+                    self.world.link_pose_mm(pad.link),
+                ) else {
+                    continue;
+                };
+                let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                if pad_coordinates(layout.part, [p.x, p.y, p.z])
+                    .surface_distance_mm
+                    .abs()
+                    <= max_d
+                {
+                    self.pad_force_n[c.pad] += c.force_n;
+                }
+            }
+        }
+        let depth = self.config.tactile.skin_depth_mm;
+        let npc = self.patch.newtons_per_count();
+        for pi in 0..self.world.pads.len() {
+            let force = self.pad_force_n[pi];
+            let pad = self.world.pads[pi];
+            if skin
+                && force > 0.0
+                && let (Some(pose), Some(obj), Some(layout)) = (
+                    self.world.link_pose_mm(pad.link),
+                    object_from_world,
+                    MatrixLayout::of(pad.matrix),
+                )
+            {
+                // Only the part of the pad around the solver's contact points.
+                let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+                for c in self.samples.iter().filter(|c| c.pad == pi) {
+                    let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                    let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
+                    lo = [lo[0].min(pc.cgx_mm), lo[1].min(pc.cgy_mm)];
+                    hi = [hi[0].max(pc.cgx_mm), hi[1].max(pc.cgy_mm)];
+                }
+                let to_object = obj * pose;
+                let shape = &self.config.object.shape;
+                let reach = SKIN_SEARCH_MM;
+                self.weights.clear();
+                self.weights.extend(self.skin[pi].iter().map(|t| {
+                    let near = t.cgx_mm >= lo[0] - reach
+                        && t.cgx_mm <= hi[0] + reach
+                        && t.cgy_mm >= lo[1] - reach
+                        && t.cgy_mm <= hi[1] + reach;
+                    if !near {
+                        return 0.0;
+                    }
+                    let q = to_object * Point3::from(t.link_mm);
+                    (depth - object_sdf_mm(shape, [q.x, q.y, q.z])).max(0.0)
+                }));
+                let total: f64 = self.weights.iter().sum();
+                if total > 0.0 {
+                    let scale = force / total / npc;
+                    for (t, w) in self.skin[pi].iter().zip(&self.weights) {
+                        if *w > 0.0 {
+                            for (cell, b) in t.targets {
+                                if let Some(cell) = cell {
+                                    self.patch.add_counts(cell, w * b * scale);
+                                }
+                            }
+                        }
+                    }
+                    continue;
+                }
+            }
+            // Kernel model, or no texel within the skin of the exact shape: spread the
+            // manifold samples.
+            if skin && force <= 0.0 {
                 continue;
-            };
-            let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
-            let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
-            if pc.surface_distance_mm.abs() <= max_d {
-                self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
+            }
+            for c in self.samples.iter().filter(|c| c.pad == pi) {
+                let (Some(layout), Some(pose)) = (
+                    MatrixLayout::of(pad.matrix),
+                    self.world.link_pose_mm(pad.link),
+                ) else {
+                    continue;
+                };
+                let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
+                if pc.surface_distance_mm.abs() <= max_d {
+                    self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
+                }
             }
         }
     }
@@ -245,6 +353,34 @@ impl SimHand {
             b.set_body_type(RigidBodyType::Dynamic, true);
         }
         self.released = true;
+    }
+
+    /// Move the object while it is still a fixture (kinematic, before release): it moves to
+    /// this pose (paper world frame, mm; roll-pitch-yaw in deg as in `ObjectSpec`) during the
+    /// next physics step, pushing the fingers out of the way.
+    pub fn move_fixture(
+        &mut self,
+        position_mm: [f64; 3],
+        orientation_rpy_deg: [f64; 3],
+    ) -> Result<(), SimError> {
+        if self.released {
+            return Err(SimError::ObjectReleased);
+        }
+        if position_mm
+            .iter()
+            .chain(&orientation_rpy_deg)
+            .any(|v| !v.is_finite())
+        {
+            return Err(SimError::NonFinitePose);
+        }
+        let pose = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(position_mm[0], position_mm[1], position_mm[2]),
+            super::world::rpy_deg(orientation_rpy_deg),
+        );
+        if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
+            b.set_next_kinematic_position(super::world::to_pose(&pose));
+        }
+        Ok(())
     }
 
     /// True once the object is dynamic (no longer held by the fixture).

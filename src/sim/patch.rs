@@ -186,9 +186,28 @@ impl PatchModel {
         force_n
     }
 
+    /// Add `counts` to one cell (frame index).
+    pub fn add_counts(&mut self, cell: usize, counts: f64) {
+        if let Some(v) = self.load_counts.get_mut(cell)
+            && counts.is_finite()
+        {
+            *v += counts.max(0.0);
+        }
+    }
+
+    /// Calibration of the model, N per count.
+    pub fn newtons_per_count(&self) -> f64 {
+        self.options.newtons_per_count
+    }
+
+    /// True when a new frame is due at `time_s`.
+    pub fn due(&self, time_s: f64) -> bool {
+        time_s + 1e-9 >= self.next_frame_s
+    }
+
     /// Publish a new frame if one is due at `time_s`; frames are held in between.
     pub fn maybe_publish(&mut self, time_s: f64) {
-        if time_s + 1e-9 < self.next_frame_s {
+        if !self.due(time_s) {
             return;
         }
         self.publish(time_s);
