@@ -164,7 +164,8 @@ impl Transport for TcpTransport {
 /// RS232 transport: 115200 8N1, raw, no flow control (a pty slave works the same way).
 pub struct SerialTransport {
     endpoint: String,
-    port: Box<dyn serialport::SerialPort>,
+    /// `None` only between closing and reopening.
+    port: Option<Box<dyn serialport::SerialPort>>,
 }
 
 fn open_serial(path: &str) -> Result<Box<dyn serialport::SerialPort>, TransportError> {
@@ -186,35 +187,49 @@ impl SerialTransport {
     pub fn open(path: &str) -> Result<Self, TransportError> {
         Ok(SerialTransport {
             endpoint: path.to_string(),
-            port: open_serial(path)?,
+            port: Some(open_serial(path)?),
         })
     }
 
     /// Wrap an already open port (the emulator's pty master).
     pub fn from_port(endpoint: String, port: Box<dyn serialport::SerialPort>) -> Self {
-        SerialTransport { endpoint, port }
+        SerialTransport {
+            endpoint,
+            port: Some(port),
+        }
+    }
+}
+
+impl SerialTransport {
+    fn port(&mut self) -> Result<&mut Box<dyn serialport::SerialPort>, TransportError> {
+        self.port.as_mut().ok_or_else(|| TransportError::Closed {
+            endpoint: self.endpoint.clone(),
+        })
     }
 }
 
 impl Transport for SerialTransport {
     fn read_timeout(&mut self, buf: &mut [u8], timeout: Duration) -> Result<usize, TransportError> {
         let t = timeout.max(Duration::from_millis(1));
-        self.port.set_timeout(t).map_err(|e| TransportError::Io {
-            endpoint: self.endpoint.clone(),
+        let endpoint = self.endpoint.clone();
+        let port = self.port()?;
+        port.set_timeout(t).map_err(|e| TransportError::Io {
+            endpoint: endpoint.clone(),
             source: std::io::Error::other(e.to_string()),
         })?;
-        match self.port.read(buf) {
+        match port.read(buf) {
             Ok(n) => Ok(n),
             Err(e) if is_timeout(&e) => Ok(0),
-            Err(e) => Err(io_err(&self.endpoint, e)),
+            Err(e) => Err(io_err(&endpoint, e)),
         }
     }
 
     fn write_all(&mut self, bytes: &[u8]) -> Result<(), TransportError> {
-        self.port
-            .write_all(bytes)
-            .and_then(|_| self.port.flush())
-            .map_err(|e| io_err(&self.endpoint, e))
+        let endpoint = self.endpoint.clone();
+        let port = self.port()?;
+        port.write_all(bytes)
+            .and_then(|_| port.flush())
+            .map_err(|e| io_err(&endpoint, e))
     }
 
     fn uses_crc(&self) -> bool {
@@ -225,8 +240,10 @@ impl Transport for SerialTransport {
         &self.endpoint
     }
 
+    /// Closes the port first: the device is opened exclusively.
     fn reopen(&mut self) -> Result<(), TransportError> {
-        self.port = open_serial(&self.endpoint)?;
+        self.port = None;
+        self.port = Some(open_serial(&self.endpoint)?);
         Ok(())
     }
 }
