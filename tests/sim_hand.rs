@@ -399,3 +399,67 @@ fn the_base_coupling_mirrors_both_fingers() {
     );
     assert!((ok(hand.read_joints()).0[0].to_degrees() - 60.0).abs() < 0.5);
 }
+
+#[test]
+fn advance_runs_whole_steps_and_keeps_the_remainder() {
+    let mut hand = ok(SimHand::new(&free_fingers(OPEN_DEG)));
+    // 1/30 s is 16.67 steps of 2 ms: 16 now, the remainder carried into the next call.
+    ok(hand.advance(1.0 / 30.0));
+    assert_eq!(hand.steps(), 16);
+    ok(hand.advance(1.0 / 30.0));
+    assert_eq!(hand.steps(), 33);
+    for _ in 0..28 {
+        ok(hand.advance(1.0 / 30.0));
+    }
+    assert_eq!(hand.steps(), 500, "30 calls of 1/30 s are exactly 1 s");
+    assert!((hand.elapsed_s() - 1.0).abs() < 1e-12);
+    assert!(hand.advance(f64::NAN).is_err() && hand.advance(-1.0).is_err());
+}
+
+#[test]
+fn stop_holds_the_fingers_where_they_are() {
+    let mut hand = ok(SimHand::new(&free_fingers(OPEN_DEG)));
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(0.1));
+    ok(hand.stop());
+    ok(hand.stop());
+    let at_stop = ok(hand.read_joints());
+    ok(hand.advance(0.5));
+    let later = ok(hand.read_joints());
+    for i in 0..7 {
+        assert!(
+            (later.0[i] - at_stop.0[i]).abs().to_degrees() < 1.0,
+            "axis {i} kept moving after stop"
+        );
+    }
+}
+
+#[test]
+fn disturbances_push_the_held_object() {
+    use sdh2_testbed::backend::Disturbance;
+    let mut hand = ok(SimHand::new(&SimConfig::default()));
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(1.0));
+    let before = hand.object_pose().position_mm;
+    // A sharp sideways knock across the pads (along y0) moves the object.
+    ok(hand.disturb(Disturbance::Impulse {
+        impulse_ns: [0.0, 0.05, 0.0],
+    }));
+    ok(hand.advance(0.2));
+    let knocked = hand.object_pose().position_mm;
+    assert!(dist_mm(knocked, before) > 1.0, "{before:?} -> {knocked:?}");
+    // A strong downward force for 0.3 s pulls it out of the grasp.
+    ok(hand.disturb(Disturbance::Force {
+        force_n: [0.0, 0.0, -20.0],
+        duration_s: 0.3,
+    }));
+    ok(hand.advance(1.0));
+    let pulled = hand.object_pose().position_mm;
+    assert!(knocked[2] - pulled[2] > 10.0, "{knocked:?} -> {pulled:?}");
+    assert!(
+        hand.disturb(Disturbance::Impulse {
+            impulse_ns: [f64::NAN, 0.0, 0.0]
+        })
+        .is_err()
+    );
+}
