@@ -298,6 +298,16 @@ fn bad_inputs_are_errors_not_panics() {
     });
     let err = rec.log_setup(&setup).unwrap_err().to_string();
     assert!(err.contains("vertex 3"), "message: {err}");
+    setup.object = Some(ObjectVisual::ConvexHull {
+        points_mm: vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+    });
+    let err = rec.log_setup(&setup).unwrap_err().to_string();
+    assert!(err.contains("degenerate"), "message: {err}");
+    let cube: Vec<[f64; 3]> = (0..8)
+        .map(|i| [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| 20.0 * f64::from(b)))
+        .collect();
+    setup.object = Some(ObjectVisual::ConvexHull { points_mm: cube });
+    rec.log_setup(&setup).unwrap();
 
     // Non-finite samples are skipped, not drawn and not fatal.
     let frame = frame(0);
@@ -318,4 +328,46 @@ fn bad_inputs_are_errors_not_panics() {
     })
     .unwrap();
     rec.finish().unwrap();
+}
+
+/// Temporal (non-static) rows logged on one entity of a saved recording.
+fn rows_of(path: &Path, entity: &str) -> usize {
+    let file = std::fs::File::open(path).unwrap();
+    DecoderApp::decode_lazy(std::io::BufReader::new(file))
+        .filter_map(|msg| match msg.unwrap() {
+            LogMsg::ArrowMsg(store, arrow) if store.is_recording() => {
+                Some(Chunk::from_arrow_msg(&arrow).unwrap())
+            }
+            _ => None,
+        })
+        .filter(|c| !c.is_static() && c.entity_path().to_string() == entity)
+        .map(|c| c.num_rows())
+        .sum()
+}
+
+#[test]
+fn ticks_are_thinned_to_the_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("thin.rrd");
+    let args = RerunArgs {
+        save: Some(path.clone()),
+        ..RerunArgs::default()
+    };
+    let mut rec = Recorder::from_args(&args, "thin", 3).unwrap().unwrap();
+    let frame = frame(0);
+    for t in 0..30u32 {
+        rec.log_tick(&TickSample {
+            sim_time_s: 0.001 * f64::from(t),
+            joints: joints(0.0),
+            targets: joints(0.0),
+            frame: &frame,
+            pads: Default::default(),
+            object: None,
+            solver_contacts: &[],
+        })
+        .unwrap();
+    }
+    rec.finish().unwrap();
+    // The default interval is 10 ms: ticks at 0, 10 and 20 ms.
+    assert_eq!(rows_of(&path, "/physics/solver_force_n"), 3);
 }

@@ -52,6 +52,12 @@ pub enum RecordError {
         /// Number of vertices.
         vertices: usize,
     },
+    /// The object's hull points span no volume (or are not finite).
+    #[error("the object's convex hull of {points} points is degenerate or not finite")]
+    ObjectHull {
+        /// Number of points given.
+        points: usize,
+    },
     /// The sink could not take all the data.
     #[error("the rerun recording was not fully written: {source}")]
     Flush {

@@ -18,6 +18,9 @@ pub use blueprint::blueprint;
 pub use draw::{cell_rgba, friction_cone_strips, tactile_counts, tactile_rgba};
 pub use error::RecordError;
 pub use hand_model::{HandModel, LinkVisual, ModelError, VisualShape, WORLD_FROM_PALM_M};
-pub use recorder::{APPLICATION_ID, Recorder, SIM_TIME_TIMELINE, STEP_TIMELINE, recording_id};
+pub use recorder::{
+    APPLICATION_ID, DEFAULT_TICK_INTERVAL_S, Recorder, SIM_TIME_TIMELINE, STEP_TIMELINE,
+    recording_id,
+};
 pub use scene::{ContactSample, ObjectVisual, SceneSetup, TickSample};
 pub use stl::{StlError, parse_stl, read_stl};

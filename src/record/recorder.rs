@@ -17,6 +17,8 @@ pub const SIM_TIME_TIMELINE: &str = "sim_time";
 pub const STEP_TIMELINE: &str = "step";
 /// How long [`Recorder::finish`] waits for a viewer to take the data.
 const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(30);
+/// Default shortest simulated time between two logged ticks, s (100 Hz).
+pub const DEFAULT_TICK_INTERVAL_S: f64 = 0.01;
 /// Rows per entity after which a saved recording's batcher cuts a chunk (bounds memory).
 const SAVE_FLUSH_ROWS: u64 = 1024;
 
@@ -37,6 +39,10 @@ pub struct Recorder {
     /// Unit vector against gravity in the world frame (z when there is no gravity).
     pub(super) up: [f64; 3],
     pub(super) last_frame_ms: Option<u32>,
+    /// Shortest simulated time between two logged ticks, s.
+    pub(super) tick_interval_s: f64,
+    /// Simulated time of the last logged tick, s.
+    pub(super) last_tick_s: Option<f64>,
     network: bool,
 }
 
@@ -102,10 +108,23 @@ impl Recorder {
             friction_coefficient: 0.0,
             up: [0.0, 0.0, 1.0],
             last_frame_ms: None,
+            tick_interval_s: DEFAULT_TICK_INTERVAL_S,
+            last_tick_s: None,
             network,
         };
         recorder.log_styles(scenario_name, seed)?;
         Ok(Some(recorder))
+    }
+
+    /// Log control ticks at most once per `interval_s` of simulated time (0 logs every tick;
+    /// negative or non-finite values are taken as 0). The default is
+    /// [`DEFAULT_TICK_INTERVAL_S`]: a tick costs a few hundred microseconds and about 1 kB.
+    pub fn set_tick_interval_s(&mut self, interval_s: f64) {
+        self.tick_interval_s = if interval_s.is_finite() {
+            interval_s.max(0.0)
+        } else {
+            0.0
+        };
     }
 
     /// Log one accepted manipulation step on the `step` timeline: Qc, the four joints (deg),

@@ -26,6 +26,21 @@ pub enum ObjectVisual {
         /// Semi-axes (x, y, z), mm.
         semi_axes_mm: [f64; 3],
     },
+    /// A sphere centred on the body origin.
+    Sphere {
+        /// Radius, mm.
+        radius_mm: f64,
+    },
+    /// A box centred on the body origin, edges along the body axes.
+    Box {
+        /// Half edge lengths (x, y, z), mm.
+        half_sizes_mm: [f64; 3],
+    },
+    /// The convex hull of these points (for example the two-curvature body's hull points).
+    ConvexHull {
+        /// Points in the body frame, mm.
+        points_mm: Vec<[f64; 3]>,
+    },
     /// A triangle mesh in the body frame.
     Mesh {
         /// Vertices, mm.

@@ -14,6 +14,8 @@ pub(super) const M_PER_MM: f64 = 1e-3;
 const GRAVITY_ARROW_M: f64 = 0.05;
 /// Colour of visuals without a URDF material.
 const DEFAULT_LINK_RGBA: [u8; 4] = [160, 160, 170, 255];
+/// Smallest hull volume drawn (1 mm^3), m^3.
+const MIN_HULL_VOLUME_M3: f64 = 1e-9;
 /// Colour of the object.
 const OBJECT_RGBA: [u8; 4] = [200, 150, 90, 200];
 
@@ -33,6 +35,36 @@ fn color([r, g, b, a]: [u8; 4]) -> rerun::Color {
 
 fn mm_to_m(v: [f64; 3]) -> [f32; 3] {
     v.map(|c| (c * M_PER_MM) as f32)
+}
+
+/// Triangles of the convex hull of `points_mm`, in metres; `None` when degenerate.
+fn convex_hull_m(points_mm: &[[f64; 3]]) -> Option<Vec<[[f32; 3]; 3]>> {
+    if points_mm.iter().flatten().any(|c| !c.is_finite()) {
+        return None;
+    }
+    let points: Vec<parry3d::math::Vector3> = points_mm
+        .iter()
+        .map(|p| {
+            let [x, y, z] = mm_to_m(*p);
+            parry3d::math::Vector3::new(x, y, z)
+        })
+        .collect();
+    let (vertices, triangles) = parry3d::transformation::try_convex_hull(&points).ok()?;
+    let corner = |i: u32| vertices.get(i as usize).map(|v| [v.x, v.y, v.z]);
+    let soup: Option<Vec<_>> = triangles
+        .iter()
+        .map(|t| Some([corner(t[0])?, corner(t[1])?, corner(t[2])?]))
+        .collect();
+    // A flat or collinear point set gives a hull without volume: refuse it.
+    let volume_m3: f64 = soup
+        .iter()
+        .flatten()
+        .map(|[a, b, c]| {
+            let [a, b, c] = [a, b, c].map(|v| nalgebra::Vector3::from(v.map(f64::from)));
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum();
+    soup.filter(|_| volume_m3.abs() > MIN_HULL_VOLUME_M3)
 }
 
 impl Recorder {
@@ -148,6 +180,30 @@ impl Recorder {
                     .with_colors([c])
                     .with_fill_mode(rerun::FillMode::Solid),
             ),
+            ObjectVisual::Sphere { radius_mm } => self.log_static(
+                paths::OBJECT_SHAPE,
+                &rerun::Ellipsoids3D::from_radii([(radius_mm * M_PER_MM) as f32])
+                    .with_colors([c])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            ),
+            ObjectVisual::Box { half_sizes_mm } => self.log_static(
+                paths::OBJECT_SHAPE,
+                &rerun::Boxes3D::from_half_sizes([mm_to_m(*half_sizes_mm)])
+                    .with_colors([c])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            ),
+            ObjectVisual::ConvexHull { points_mm } => {
+                let soup = convex_hull_m(points_mm).ok_or(RecordError::ObjectHull {
+                    points: points_mm.len(),
+                })?;
+                let (positions, normals) = flat_mesh(&soup);
+                self.log_static(
+                    paths::OBJECT_SHAPE,
+                    &rerun::Mesh3D::new(positions)
+                        .with_vertex_normals(normals)
+                        .with_albedo_factor(c.0),
+                )
+            }
             ObjectVisual::Mesh {
                 vertices_mm,
                 triangles,

@@ -11,6 +11,8 @@ use crate::hand::{Axis, Finger, PadPart};
 use crate::kinematics;
 use crate::tactile::{CELLS_X, MAX_VALUE, MatrixLayout};
 
+/// Slack when comparing tick times, s (ticks a float rounding short of the interval count).
+const TICK_TIME_EPS_S: f64 = 1e-9;
 /// Drawn length of a sensed normal, m.
 const NORMAL_ARROW_M: f64 = 0.015;
 /// Drawn height of a friction cone, m.
@@ -38,10 +40,19 @@ struct SensedContact {
 }
 
 impl Recorder {
-    /// Log one control tick on the `sim_time` timeline. Non-finite values are left out rather
-    /// than drawn; a fingertip contact the kinematics cannot place is not drawn.
+    /// Log one control tick on the `sim_time` timeline, unless the last logged tick is less
+    /// than the tick interval ago (see [`Recorder::set_tick_interval_s`]). Non-finite values
+    /// are left out rather than drawn; a fingertip contact the kinematics cannot place is not
+    /// drawn.
     pub fn log_tick(&mut self, tick: &TickSample<'_>) -> Result<(), RecordError> {
         if tick.sim_time_s.is_finite() {
+            if let Some(last) = self.last_tick_s
+                && tick.sim_time_s >= last
+                && tick.sim_time_s - last < self.tick_interval_s - TICK_TIME_EPS_S
+            {
+                return Ok(());
+            }
+            self.last_tick_s = Some(tick.sim_time_s);
             self.rec
                 .set_duration_secs(SIM_TIME_TIMELINE, tick.sim_time_s);
         }
