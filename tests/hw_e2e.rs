@@ -1,0 +1,248 @@
+//! End to end through the real protocol: `sdh2 run scenarios/cylinder.toml --backend sdh2
+//! --tcp 127.0.0.1 ...` against the virtual SDH2 (backed by the same rapier world) must end
+//! with the sim run's stop reason, and its Qc curve must stay close to the sim run's.
+
+use sdh2_testbed::emulator::{EmulateArgs, EmulatorConfig, spawn};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scenario() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cylinder.toml")
+}
+
+fn summary(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn qc(v: &serde_json::Value) -> Vec<f64> {
+    v["qc"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default()
+}
+
+fn sdh2(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sdh2"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("sdh2: {e}"))
+}
+
+#[test]
+fn cylinder_over_the_protocol_matches_the_sim_run() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let scen = scenario();
+    let scen_s = scen.to_string_lossy().into_owned();
+    let sim_json = dir.path().join("sim.json");
+    let out = sdh2(&[
+        "run",
+        &scen_s,
+        "--backend",
+        "sim",
+        "--summary",
+        &sim_json.to_string_lossy(),
+    ]);
+    let sim_status = out.status.code();
+    assert!(
+        matches!(sim_status, Some(0 | 1)),
+        "sim run: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let emulate = EmulateArgs {
+        listen: [127, 0, 0, 1].into(),
+        sdh_port: 0,
+        dsa_port: 0,
+        scenario: Some(scen.clone()),
+        pty: false,
+        kinematic: false,
+        fault: None,
+        fault_channel: sdh2_testbed::emulator::FaultChannel::Sdh,
+        fault_after: 0,
+        fault_count: None,
+        fault_seed: 1,
+        boot_delay_s: 0.0,
+        debug_lines: false,
+        time_scale: 1.0,
+        duration_s: None,
+    };
+    let hand = emulate.build_hand().unwrap_or_else(|e| panic!("{e}"));
+    let emu = spawn(EmulatorConfig::default(), hand).unwrap_or_else(|e| panic!("{e}"));
+    let hw_json = dir.path().join("hw.json");
+    let (sp, dp) = (
+        emu.sdh_addr.port().to_string(),
+        emu.dsa_addr.port().to_string(),
+    );
+    let out = sdh2(&[
+        "run",
+        &scen_s,
+        "--backend",
+        "sdh2",
+        "--tcp",
+        "127.0.0.1",
+        "--sdh-port",
+        &sp,
+        "--dsa-port",
+        &dp,
+        "--summary",
+        &hw_json.to_string_lossy(),
+    ]);
+    let report = emu.shutdown();
+    // Same verdict as the sim run (0 = expectations met, 1 = not met; 3 would be a link fault).
+    assert_eq!(
+        out.status.code(),
+        sim_status,
+        "hardware run: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(report.out_of_limit.is_empty(), "{:?}", report.out_of_limit);
+    assert!(
+        report.ended_with_stop_and_power_off(),
+        "{:?}",
+        report.last_commands(3)
+    );
+
+    let (sim, hw) = (summary(&sim_json), summary(&hw_json));
+    assert_eq!(
+        hw["stop_reason"], sim["stop_reason"],
+        "sim {} vs hw {}",
+        sim["stop_detail"], hw["stop_detail"]
+    );
+    let (qs, qh) = (qc(&sim), qc(&hw));
+    assert!(
+        !qs.is_empty() && !qh.is_empty(),
+        "empty Qc curves: {qs:?} {qh:?}"
+    );
+    eprintln!("sim Qc {qs:?}\nhw  Qc {qh:?}");
+    let tol = TOLERANCE_OF_INITIAL_QC * qs[0].abs();
+    assert!(
+        (qh[0] - qs[0]).abs() <= tol,
+        "initial Qc {} vs {} (tol {tol})",
+        qh[0],
+        qs[0]
+    );
+    let (fs, fh) = (qs[qs.len() - 1], qh[qh.len() - 1]);
+    assert!((fh - fs).abs() <= tol, "final Qc {fh} vs {fs} (tol {tol})");
+    // The whole curve, compared at equal fractions of the run.
+    for k in 0..=10 {
+        let at = |q: &[f64]| {
+            let x = k as f64 / 10.0 * (q.len() - 1) as f64;
+            let (i, f) = (x.floor() as usize, x.fract());
+            q[i] + (q[(i + 1).min(q.len() - 1)] - q[i]) * f
+        };
+        assert!(
+            (at(&qh) - at(&qs)).abs() <= tol,
+            "Qc at {}% of the run: {} vs {} (tol {tol})",
+            k * 10,
+            at(&qh),
+            at(&qs)
+        );
+    }
+}
+
+/// Allowed Qc difference, as a fraction of the sim run's initial Qc.
+///
+/// Why 10 %: the protocol run is not lock-stepped with the physics. The virtual hand steps the
+/// same rapier world in wall-clock time, so each 10 ms control tick sees 10 ms +- scheduling
+/// jitter of physics; tactile frames arrive at 30 fps with an arbitrary phase, so a contact
+/// barycenter can be up to one frame (33 ms) older than on the sim backend, and the tactile
+/// noise is drawn at other instants. Angles travel as f32 degrees (1e-5 deg, negligible).
+/// Where the closing fingers first touch the cylinder therefore shifts a little, and Qc
+/// follows it: the first Qc differed by about 1 % in our runs. 10 % of the initial Qc is about
+/// an eighth of the improvement the paper's cylinder run achieves, loose enough for that
+/// jitter and tight enough to catch a wrong axis, unit, sign or stale frame.
+const TOLERANCE_OF_INITIAL_QC: f64 = 0.10;
+
+/// `sdh2 run --backend sdh2` against a virtual hand that develops a fault: the run ends
+/// with exit status 3 and a clear message, and the hand's last commands are stop and
+/// power-off. (The physics-free hand keeps this fast; every fault kind is covered in-process
+/// by `hw_faults.rs`.)
+#[test]
+fn link_faults_end_sdh2_run_with_exit_status_3() {
+    use sdh2_testbed::emulator::{FaultChannel, FaultKind, FaultPlan, KinematicHand};
+    use sdh2_testbed::hand::JointVector;
+    let scen_s = scenario().to_string_lossy().into_owned();
+    for (kind, channel) in [
+        (FaultKind::Stall, FaultChannel::Sdh),
+        (FaultKind::CorruptBytes, FaultChannel::Dsa),
+    ] {
+        let q0 = JointVector::from_deg([90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0]);
+        let fault = Some(FaultPlan {
+            kind,
+            channel,
+            after: 60,
+            count: None,
+            seed: 2,
+        });
+        let emu = spawn(
+            EmulatorConfig {
+                fault,
+                ..EmulatorConfig::default()
+            },
+            Box::new(KinematicHand::new(q0)),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let (sp, dp) = (
+            emu.sdh_addr.port().to_string(),
+            emu.dsa_addr.port().to_string(),
+        );
+        let out = sdh2(&[
+            "run",
+            &scen_s,
+            "--backend",
+            "sdh2",
+            "--tcp",
+            "127.0.0.1",
+            "--sdh-port",
+            &sp,
+            "--dsa-port",
+            &dp,
+            "--read-timeout-ms",
+            "200",
+        ]);
+        let report = emu.shutdown();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{}: {stderr}", kind.name());
+        assert!(
+            stderr.contains("controller"),
+            "{}: message names the controller: {stderr}",
+            kind.name()
+        );
+        assert!(
+            report.ended_with_stop_and_power_off(),
+            "{}: {:?}",
+            kind.name(),
+            report.last_commands(3)
+        );
+        assert!(report.out_of_limit.is_empty());
+    }
+}
+
+#[test]
+fn conflicting_hardware_flags_are_bad_input() {
+    let scen_s = scenario().to_string_lossy().into_owned();
+    let out = sdh2(&[
+        "run",
+        &scen_s,
+        "--backend",
+        "sdh2",
+        "--tcp",
+        "127.0.0.1",
+        "--port",
+        "/dev/ttyS0",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = sdh2(&["run", &scen_s, "--backend", "sdh2"]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
