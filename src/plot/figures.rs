@@ -129,6 +129,16 @@ fn padded_range(values: impl Iterator<Item = f64>) -> Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
+/// A step axis label: whole steps without decimals.
+fn step_label(x: &f64) -> String {
+    if (x - x.round()).abs() < 1e-9 {
+        // Adding 0.0 turns -0 into 0.
+        format!("{:.0}", x.round() + 0.0)
+    } else {
+        format!("{x:.1}")
+    }
+}
+
 /// One line chart against the manipulation step, as an SVG document.
 fn render(
     path: &Path,
@@ -158,6 +168,7 @@ fn render(
         chart
             .configure_mesh()
             .x_desc("manipulation step")
+            .x_label_formatter(&step_label)
             .y_desc(y_label)
             .draw()
             .map_err(|e| draw_err(&e))?;

@@ -46,6 +46,10 @@ impl Recorder {
     /// drawn.
     pub fn log_tick(&mut self, tick: &TickSample<'_>) -> Result<(), RecordError> {
         if tick.sim_time_s.is_finite() {
+            // The clock advances even for a skipped tick, so a following step is logged at
+            // its true time.
+            self.rec
+                .set_duration_secs(SIM_TIME_TIMELINE, tick.sim_time_s);
             if let Some(last) = self.last_tick_s
                 && tick.sim_time_s >= last
                 && tick.sim_time_s - last < self.tick_interval_s - TICK_TIME_EPS_S
@@ -53,8 +57,6 @@ impl Recorder {
                 return Ok(());
             }
             self.last_tick_s = Some(tick.sim_time_s);
-            self.rec
-                .set_duration_secs(SIM_TIME_TIMELINE, tick.sim_time_s);
         }
         self.log_hand_pose(tick)?;
         if let Some(object) = &tick.object {
