@@ -188,8 +188,24 @@ fn tactile_stall() {
 }
 
 #[test]
-fn tactile_disconnect() {
-    check_kind(FaultKind::Disconnect, FaultChannel::Dsa, 30);
+fn tactile_disconnect_is_survived_by_reconnecting() {
+    let config = EmulatorConfig {
+        fault: plan(FaultKind::Disconnect, FaultChannel::Dsa, 30, None),
+        ..Default::default()
+    };
+    let h = emulator(config);
+    let mut hand = Sdh2Hand::connect(&args(&h, 2.0), &Sdh2Settings::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        run_loop(&mut hand, 100).is_none(),
+        "the run did not survive one tactile disconnect"
+    );
+    assert_eq!(hand.tactile_link_stats().reconnects, 1);
+    assert!(hand.stop().is_ok());
+    drop(hand);
+    let r = h.shutdown();
+    assert_eq!(r.connections[1], 2);
+    assert_safe_end(&r, "tactile disconnect");
 }
 
 #[test]
@@ -246,4 +262,18 @@ fn transient_faults_are_retried_and_the_run_goes_on() {
         drop(hand);
         assert_safe_end(&h.shutdown(), kind.name());
     }
+}
+
+#[test]
+fn a_hand_that_vanishes_ends_with_a_communication_error_not_a_hang() {
+    let h = emulator(EmulatorConfig::default());
+    let mut hand = Sdh2Hand::connect(&args(&h, 2.0), &Sdh2Settings::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(run_loop(&mut hand, 5).is_none());
+    drop(h.shutdown());
+    let err =
+        run_loop(&mut hand, 100).unwrap_or_else(|| panic!("no error after the hand went away"));
+    assert!(matches!(err, BackendError::Communication { .. }), "{err}");
+    // stop() on a dead link fails (reconnect refused) but returns.
+    assert!(hand.stop().is_err());
 }

@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 
 /// Device names used in error messages.
 pub const JOINT_DEVICE: &str = "joint controller";
+/// Tactile-link reconnects allowed per run before a fault ends it.
+pub const MAX_TACTILE_RECONNECTS: u32 = 3;
 /// Device names used in error messages.
 pub const TACTILE_DEVICE: &str = "tactile controller";
 
@@ -25,6 +27,8 @@ pub struct Sdh2Hand {
     version: String,
     limits: JointLimits,
     rle: bool,
+    framerate_hz: u16,
+    tactile_reconnects: u32,
     last_targets_deg: Option<[f64; NUM_AXES]>,
     fresh_actual: Option<JointVector>,
     start: Instant,
@@ -146,6 +150,8 @@ impl Sdh2Hand {
             version,
             limits,
             rle: settings.tactile_rle,
+            framerate_hz: settings.tactile_framerate_hz.max(1),
+            tactile_reconnects: 0,
             last_targets_deg: None,
             fresh_actual: None,
             start: Instant::now(),
@@ -215,6 +221,31 @@ impl Sdh2Hand {
         self.rle
     }
 
+    /// Run a tactile operation; on a link fault reconnect once (at most
+    /// [`MAX_TACTILE_RECONNECTS`] times per run) and try again, else report the fault.
+    fn with_tactile<T>(
+        &mut self,
+        op: impl Fn(&mut DsaLink) -> Result<T, LinkError>,
+    ) -> Result<T, BackendError> {
+        match op(&mut self.dsa) {
+            Ok(v) => Ok(v),
+            Err(first) if self.tactile_reconnects < MAX_TACTILE_RECONNECTS => {
+                self.tactile_reconnects += 1;
+                let mode = Acquisition::Push {
+                    framerate: self.framerate_hz,
+                };
+                self.dsa.reconnect(mode, self.rle).map_err(|e| {
+                    dsa_err(LinkError::Protocol {
+                        command: "reconnect".into(),
+                        detail: format!("{first}; then {e}"),
+                    })
+                })?;
+                op(&mut self.dsa).map_err(dsa_err)
+            }
+            Err(e) => Err(dsa_err(e)),
+        }
+    }
+
     /// Axis states (`state`).
     pub fn axis_states(&mut self) -> Result<[AxisState; NUM_AXES], BackendError> {
         self.sdh.axis_states().map_err(sdh_err)
@@ -277,7 +308,7 @@ impl HandBackend for Sdh2Hand {
     }
 
     fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
-        self.dsa.latest_frame().map_err(dsa_err)
+        self.with_tactile(DsaLink::latest_frame)
     }
 
     /// Waits in real time until the next control cycle, draining tactile input meanwhile.
@@ -295,7 +326,7 @@ impl HandBackend for Sdh2Hand {
             self.next_cycle = now;
         }
         loop {
-            self.dsa.poll().map_err(dsa_err)?;
+            self.with_tactile(DsaLink::poll)?;
             let now = Instant::now();
             if now >= self.next_cycle {
                 return Ok(());

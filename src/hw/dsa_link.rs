@@ -34,6 +34,8 @@ pub struct DsaStats {
     pub stale_frames_dropped: u64,
     /// Packets dropped for CRC, framing or decoding errors.
     pub bad_packets: u64,
+    /// Successful reconnects after a fault.
+    pub reconnects: u64,
 }
 
 /// The tactile-controller link.
@@ -96,6 +98,23 @@ impl DsaLink {
                 matrices,
             },
         ))
+    }
+
+    /// Reconnect after a fault (ROS and dsaboost do this after 8 errors): reopen the
+    /// transport, stop, flush, and restart acquisition in `mode`.
+    pub fn reconnect(&mut self, mode: Acquisition, rle: bool) -> Result<(), LinkError> {
+        self.transport.reopen()?;
+        self.parser.clear();
+        self.latest = None;
+        self.fresh = false;
+        self.consecutive_errors = 0;
+        let stop = dsa::encode_acquisition(Acquisition::Stop, rle);
+        let p = self.request(ids::ACQUISITION, &stop, self.timeout)?;
+        check_ack("stop", &p)?;
+        self.flush(Duration::from_millis(50))?;
+        self.set_acquisition(mode, rle)?;
+        self.stats.reconnects += 1;
+        Ok(())
     }
 
     /// Counters so far.
