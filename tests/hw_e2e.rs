@@ -65,6 +65,7 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         boot_delay_s: 0.0,
         debug_lines: false,
         time_scale: 1.0,
+        encoder_error_deg: 0.0,
         duration_s: None,
     };
     let hand = emulate.build_hand().unwrap_or_else(|e| panic!("{e}"));

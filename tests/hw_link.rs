@@ -194,3 +194,30 @@ fn sdh2_hand_connects_drives_and_stops_with_power_off() {
     ];
     assert_eq!(names, want);
 }
+
+#[test]
+fn actual_angles_outside_the_limits_are_clamped_and_bad_targets_refused() {
+    // Axis 0 sits at its 90 deg limit; the encoders read it 0.3 deg beyond.
+    let h = emulator(EmulatorConfig {
+        encoder_error_deg: 0.3,
+        ..EmulatorConfig::default()
+    });
+    let mut hand =
+        Sdh2Hand::connect(&args(&h), &Sdh2Settings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let q = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(q.get(Axis::Base), 90f64.to_radians());
+    assert!(hand.joint_limits().contains(&q, 0.0));
+    let mut bad = q;
+    bad.set(Axis::F2Distal, f64::NAN);
+    assert!(matches!(
+        hand.command_targets(&bad),
+        Err(sdh2_testbed::backend::BackendError::Safety(_))
+    ));
+    // The connect sequence held the (clamped) actual pose: no out-of-limit target was sent.
+    hand.command_targets(&q).unwrap_or_else(|e| panic!("{e}"));
+    hand.stop().unwrap_or_else(|e| panic!("{e}"));
+    drop(hand);
+    let r = h.shutdown();
+    assert!(r.out_of_limit.is_empty(), "{:?}", r.out_of_limit);
+    assert!(r.ended_with_stop_and_power_off());
+}

@@ -39,6 +39,9 @@ pub struct VirtualSdh {
     actual_vel_deg_s: [f64; NUM_AXES],
     /// Emit `@` debug lines before `m` replies (firmware before 0.0.3.1).
     pub debug_lines: bool,
+    /// Absolute-encoder error added to reported angles, deg: `+e` on even axes, `-e` on odd
+    /// ones, so angles at a limit read slightly outside it (gotcha 6).
+    pub encoder_error_deg: f64,
     /// What was received.
     pub report: EmulatorReport,
     /// Emulator clock, s.
@@ -73,6 +76,7 @@ impl VirtualSdh {
             actual_deg: actual,
             actual_vel_deg_s: [0.0; NUM_AXES],
             debug_lines: false,
+            encoder_error_deg: 0.0,
             report: EmulatorReport::default(),
             time_s: 0.0,
         }
@@ -115,6 +119,12 @@ impl VirtualSdh {
         self.actual_deg = now;
         self.time_s += dt_s;
         Ok(())
+    }
+
+    /// Actual angles as the encoders report them.
+    fn reported_actual(&self) -> [f64; NUM_AXES] {
+        let e = self.encoder_error_deg;
+        std::array::from_fn(|i| self.actual_deg[i] + if i % 2 == 0 { e } else { -e })
     }
 
     fn axis_states(&self) -> [f32; BINARY_VALUES] {
@@ -215,12 +225,14 @@ impl VirtualSdh {
                 let out = if req.command == BinaryCommand::P {
                     self.targets_deg
                 } else {
-                    self.actual_deg
+                    self.reported_actual()
                 };
                 (ok, f(&out))
             }
             (BinaryCommand::P, None) => (ok, f(&self.targets_deg)),
-            (BinaryCommand::Pos, _) | (BinaryCommand::Tpap, None) => (ok, f(&self.actual_deg)),
+            (BinaryCommand::Pos, _) | (BinaryCommand::Tpap, None) => {
+                (ok, f(&self.reported_actual()))
+            }
             (BinaryCommand::V, Some(v)) => match self.set_velocities(&v) {
                 Ok(()) => (ok, f(&self.velocity_deg_s)),
                 Err(code) => (code, f(&self.velocity_deg_s)),
@@ -305,7 +317,7 @@ impl VirtualSdh {
             ("p_max", None) => reply(&deg(&self.limits.upper)),
             ("p_offset", None) => reply(&[0.0; NUM_AXES]),
             ("temp", None) => reply(&self.temps_c),
-            ("pos", None) => reply(&self.actual_deg.clone()),
+            ("pos", None) => reply(&self.reported_actual()),
             ("vel", None) => reply(&self.actual_vel_deg_s.clone()),
             ("state", None) => reply(&self.axis_states().map(f64::from)),
             ("p", None) => reply(&self.targets_deg.clone()),

@@ -69,6 +69,9 @@ pub struct EmulateArgs {
     /// Simulated seconds per wall-clock second.
     #[arg(long, value_name = "X", default_value_t = 1.0)]
     pub time_scale: f64,
+    /// Encoder error added to reported angles (+ on even, - on odd axes), deg.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    pub encoder_error_deg: f64,
     /// Stop after this many seconds (default: run until Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration_s: Option<f64>,
@@ -136,6 +139,7 @@ impl EmulateArgs {
             boot_delay_s: self.boot_delay_s,
             debug_lines: self.debug_lines,
             time_scale: self.time_scale,
+            encoder_error_deg: self.encoder_error_deg,
             ..EmulatorConfig::default()
         })
     }

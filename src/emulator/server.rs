@@ -38,6 +38,8 @@ pub struct EmulatorConfig {
     pub time_scale: f64,
     /// Firmware/physics step, s.
     pub step_s: f64,
+    /// Encoder error added to reported angles, deg (see [`VirtualSdh::encoder_error_deg`]).
+    pub encoder_error_deg: f64,
 }
 
 impl Default for EmulatorConfig {
@@ -52,6 +54,7 @@ impl Default for EmulatorConfig {
             debug_lines: false,
             time_scale: 1.0,
             step_s: 0.002,
+            encoder_error_deg: 0.0,
         }
     }
 }
@@ -184,6 +187,7 @@ pub fn spawn(
     let (sdh_addr, dsa_addr) = (local(&sdh_l)?, local(&dsa_l)?);
     let mut fw = VirtualSdh::new(hand);
     fw.debug_lines = config.debug_lines;
+    fw.encoder_error_deg = config.encoder_error_deg;
     let shared = Arc::new(Shared {
         sdh: Mutex::new(fw),
         sdh_faults: Mutex::new(FaultInjector::new(config.fault, FaultChannel::Sdh)),
