@@ -221,3 +221,44 @@ fn actual_angles_outside_the_limits_are_clamped_and_bad_targets_refused() {
     assert!(r.out_of_limit.is_empty(), "{:?}", r.out_of_limit);
     assert!(r.ended_with_stop_and_power_off());
 }
+
+#[test]
+fn emulate_arguments_parse_and_run_for_a_bounded_time() {
+    use clap::Parser;
+    use sdh2_testbed::emulator::{EmulateArgs, FaultKind};
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        emulate: EmulateArgs,
+    }
+    let cli = Cli::try_parse_from([
+        "emulate",
+        "--sdh-port",
+        "0",
+        "--dsa-port",
+        "0",
+        "--kinematic",
+        "--fault",
+        "crc-error",
+        "--fault-after",
+        "5",
+        "--duration-s",
+        "0.3",
+    ])
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cli.emulate.fault, Some(FaultKind::CrcError));
+    assert_eq!(cli.emulate.listen, std::net::IpAddr::from([127, 0, 0, 1]));
+    assert!(sdh2_testbed::emulator::run(&cli.emulate).is_ok());
+    let bad = Cli::try_parse_from([
+        "emulate",
+        "--kinematic",
+        "--sdh-port",
+        "0",
+        "--dsa-port",
+        "0",
+        "--time-scale",
+        "0",
+    ])
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(sdh2_testbed::emulator::run(&bad.emulate).is_err());
+}

@@ -1,5 +1,20 @@
 //! The real SDH2: transports, pure protocol codecs, typed link layers, and [`Sdh2Hand`],
 //! the hardware implementation of the backend trait.
+//!
+//! Layers, bottom up (fact sheet `sdh2-hardware.md`):
+//! - [`transport`]: bytes with read timeouts: RS232 (115200 8N1, raw, no flow control), TCP
+//!   (TCP_NODELAY), pseudo-terminals. SDH binary frames carry a CRC on serial links only.
+//! - pure codecs: [`crc`], [`sdh_ascii`], [`sdh_binary`], [`dsa`] (packets), [`dsa_frame`]
+//!   (raw/RLE frames), [`dsa_info`]; no I/O, property-tested on arbitrary bytes.
+//! - [`sdh_link`], [`dsa_link`]: typed commands with timeouts, 3 attempts and re-sync, frame
+//!   interleaving in push mode, newest-frame draining, tactile reconnect.
+//! - [`backend`]: [`Sdh2Hand`] (connect sequence, `tpap` + `m` per cycle, stop + power off on
+//!   `stop()` and on drop).
+//!
+//! On the real hand: `sdh2 run SCENARIO --backend sdh2 --port /dev/ttyUSB0 --tactile-port
+//! /dev/ttyUSB1` (RS232) or `--tcp 192.168.1.42` (Ethernet; `--sdh-port 23 --dsa-port 13000`
+//! are the defaults). Against the virtual hand, start `sdh2 emulate --sdh-port N --dsa-port M`
+//! and pass `--tcp 127.0.0.1 --sdh-port N --dsa-port M`.
 
 pub mod backend;
 pub mod crc;
