@@ -98,6 +98,14 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(report.out_of_limit.is_empty(), "{:?}", report.out_of_limit);
+    let step_bound = sdh2_testbed::scenario::Scenario::load(&scen)
+        .map(|s| s.control.max_target_step_deg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        report.max_target_step_deg <= step_bound + 1e-3,
+        "a target {} deg from the previous one reached the hand (bound {step_bound})",
+        report.max_target_step_deg
+    );
     assert!(
         report.ended_with_stop_and_power_off(),
         "{:?}",

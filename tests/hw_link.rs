@@ -262,3 +262,22 @@ fn emulate_arguments_parse_and_run_for_a_bounded_time() {
     .unwrap_or_else(|e| panic!("{e}"));
     assert!(sdh2_testbed::emulator::run(&bad.emulate).is_err());
 }
+
+#[test]
+fn read_tactile_returns_the_newest_frame_and_drops_stale_ones() {
+    let h = emulator(EmulatorConfig::default());
+    let mut hand =
+        Sdh2Hand::connect(&args(&h), &Sdh2Settings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let first = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
+    // Let about 9 frames pile up unread.
+    std::thread::sleep(Duration::from_millis(300));
+    let newest = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
+    let stats = hand.tactile_link_stats();
+    assert!(stats.stale_frames_dropped >= 5, "{stats:?}");
+    let gap = newest.timestamp_ms.saturating_sub(first.timestamp_ms);
+    assert!(
+        gap >= 250,
+        "returned a frame {gap} ms after the first, not the newest"
+    );
+    hand.stop().unwrap_or_else(|e| panic!("{e}"));
+}
