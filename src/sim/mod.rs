@@ -1,8 +1,24 @@
 //! The simulated SDH2 in rapier: URDF hand model, motor-driven multibody fingers, objects,
 //! and tactile pads that produce frames in the real DSACON layout.
 //!
-//! Frames: rapier runs in the paper's world frame (metres inside, mm at this API). The URDF
-//! palm frame maps to it by the translation [`WORLD_FROM_PALM_MM`] (see [`palm_to_world_mm`]).
+//! - Frames and units: rapier runs in the paper's world frame (x0 from f1 toward f2, z0 along
+//!   the stretched fingers), metres and f32 inside, `length_unit` 0.1; everything public is mm
+//!   and f64. The URDF palm frame maps to the world by the translation
+//!   [`WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
+//! - Hand ([`model`](HandModel)): `assets/sdh2.urdf` read by our own urdf-rs loader; a fixed
+//!   palm, one multibody per palm branch (f1 + f2 share one so that the base mimic is a rapier
+//!   dof coupling), revolute joints with force-based position motors (stiffness, damping,
+//!   torque limit) whose targets are rate-limited to the velocity limits; joint limits from
+//!   the URDF. Fingertip collision hull = the paper's sensor surface (16 mm flat + 60 mm arc,
+//!   vertices every 0.5 deg, `assets/sdh2_fingertip.stl`). Sleeping off, contact recycling
+//!   off, Coulomb friction. The thumb starts folded back (-90 deg), clear of the object.
+//! - Object: cylinder (exact), ellipsoid and two-curvature body (convex hulls, `facet_deg`),
+//!   sphere, box. It is a fixture until both opposed fingers press it with
+//!   `physics.object_release_force_n`, then dynamic for good.
+//! - Tactile: when a frame is due (`frame_rate_hz`, held in between), each pad's solver normal
+//!   force (impulse / dt) is shared over its texels by the skin model (exact-shape
+//!   penetration, see `skin`) or the B-spline kernel model, then noise, threshold, 12-bit.
+//!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
 
 mod config;
 mod geometry;
