@@ -7,12 +7,16 @@
 #![warn(missing_docs)]
 
 pub mod backend;
+pub mod cli;
+pub mod controller;
+pub mod emulator;
+pub mod grasp;
 pub mod hand;
+pub mod hw;
 pub mod kinematics;
 pub mod sim;
 pub mod plot;
 pub mod record;
 pub mod tactile;
-pub mod controller;
-pub mod grasp;
-pub mod cli;
+pub mod runner;
+pub mod scenario;

@@ -35,6 +35,8 @@ pub enum Command {
     /// Finger kinematics of the paper, for calibrating a real hand.
     #[command(subcommand)]
     Kin(kin::KinCommand),
+    /// Serve a virtual SDH2 (joint and tactile protocols over TCP) backed by the simulator.
+    Emulate(Box<crate::emulator::EmulateArgs>),
 
 }
 

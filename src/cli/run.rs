@@ -61,9 +61,8 @@ impl RunCommandError {
     }
 }
 
-fn write_file(path: &Path, what: &str, bytes: &[u8]) -> Result<(), RunCommandError> {
-    std::fs::write(path, bytes)
-        .map_err(|e| RunCommandError::BadInput(format!("{}: cannot write the {what}: {e}", path.display())))
+fn cannot_write(path: &Path, what: &str, e: std::io::Error) -> RunCommandError {
+    RunCommandError::BadInput(format!("{}: cannot write the {what}: {e}", path.display()))
 }
 
 /// Run the scenario; returns the exit status (0 met, 1 not met) after printing the summary.
@@ -77,6 +76,14 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         BackendKind::Sdh2 => Some(args.hardware.validate().map_err(|e| RunCommandError::BadInput(e.to_string()))?),
         BackendKind::Sim => None,
     };
+    // Open every output before the run, so that a bad path costs no run.
+    let mut summary_file = match &args.summary {
+        Some(p) => Some(std::fs::File::create(p).map_err(|e| cannot_write(p, "summary", e))?),
+        None => None,
+    };
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir).map_err(|e| cannot_write(dir, "figures", e))?;
+    }
     let mut recorder = Recorder::from_args(&args.rerun, &scenario.name, seed)
         .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
     if let Some(r) = recorder.as_mut() {
@@ -126,10 +133,11 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
     }
     let summary = RunSummary::new(&scenario, kind.name(), seed, &outcome);
     print!("{}", summary.human());
-    if let Some(path) = &args.summary {
-        let json = serde_json::to_vec_pretty(&summary)
-            .map_err(|e| RunCommandError::BadInput(format!("cannot encode the summary: {e}")))?;
-        write_file(path, "summary", &json)?;
+    if let (Some(path), Some(file)) = (&args.summary, summary_file.as_mut()) {
+        use std::io::Write;
+        serde_json::to_writer_pretty(&mut *file, &summary)
+            .map_err(|e| cannot_write(path, "summary", std::io::Error::other(e)))?;
+        file.flush().map_err(|e| cannot_write(path, "summary", e))?;
     }
     if let Some(dir) = &args.plot {
         let files = crate::plot::write_figures(&outcome.records, dir, &scenario.name)
