@@ -110,7 +110,8 @@ pub(crate) fn object_sdf_mm(shape: &ObjectShape, q: [f64; 3]) -> f64 {
     let [x, y, z] = q;
     let extrude = |d2: f64, half_len: f64| {
         let dy = y.abs() - half_len;
-        d2.max(0.0).hypot(dy.max(0.0)) + d2.max(dy).min(0.0)
+        let (a, b) = (d2.max(0.0), dy.max(0.0));
+        (a * a + b * b).sqrt() + d2.max(dy).min(0.0)
     };
     match *shape {
         ObjectShape::Sphere { radius_mm } => (x * x + y * y + z * z).sqrt() - radius_mm,
@@ -126,7 +127,7 @@ pub(crate) fn object_sdf_mm(shape: &ObjectShape, q: [f64; 3]) -> f64 {
         ObjectShape::Cylinder {
             radius_mm,
             length_mm,
-        } => extrude(x.hypot(z) - radius_mm, 0.5 * length_mm),
+        } => extrude((x * x + z * z).sqrt() - radius_mm, 0.5 * length_mm),
         ObjectShape::Ellipsoid {
             semi_axes_mm: [a, b, c],
             ..
@@ -159,8 +160,9 @@ pub(crate) fn object_sdf_mm(shape: &ObjectShape, q: [f64; 3]) -> f64 {
 /// where the outward normal is (+-sqrt(1 - s^2), s), s = (ra - rb) / h; between the touching
 /// points the boundary is the tangent line, beyond them the circles.
 fn two_circle_hull_sdf(x: f64, z: f64, ra: f64, rb: f64, h: f64) -> f64 {
-    let circle_a = x.hypot(z) - ra;
-    let circle_b = x.hypot(z - h) - rb;
+    // Plain square roots: `hypot` guards against overflow we cannot have here and is slow.
+    let circle_a = (x * x + z * z).sqrt() - ra;
+    let circle_b = (x * x + (z - h) * (z - h)).sqrt() - rb;
     if h <= (ra - rb).abs() {
         return circle_a.min(circle_b);
     }
