@@ -322,6 +322,34 @@ mod tests {
         );
     }
 
+    proptest::proptest! {
+        #[test]
+        fn kernel_deposits_conserve_force_and_position(
+            // Away from the edges and (distal) from the masked corners, for every kernel.
+            m in proptest::sample::select(vec![0usize, 1]),
+            along in 0.0f64..1.0,
+            cgy in -3.0f64..3.0,
+            force in 0.05f64..5.0,
+            kernel in proptest::sample::select(vec![PatchKernel::Bilinear, PatchKernel::Quadratic, PatchKernel::Cubic]),
+        ) {
+            let m = MatrixLayout::of(m).unwrap_or_else(|| unreachable!());
+            let cgx = if m.index == 0 { 8.6 + 30.4 * along } else { 8.6 + 10.0 * along };
+            let mut p = model(kernel);
+            proptest::prop_assert!((p.deposit(&m, cgx, cgy, force) - force).abs() < 1e-12);
+            let (mut w, mut x, mut y) = (0.0, 0.0, 0.0);
+            for row in 0..m.cells_y {
+                for col in 0..CELLS_X {
+                    let v = p.load_counts[m.offset + row * CELLS_X + col];
+                    w += v;
+                    x += v * m.row_cgx_mm(row as f64);
+                    y += v * MatrixLayout::col_cgy_mm(col as f64);
+                }
+            }
+            proptest::prop_assert!((w * p.options.newtons_per_count - force).abs() < 1e-9);
+            proptest::prop_assert!((x / w - cgx).abs() < 1e-9 && (y / w - cgy).abs() < 1e-9);
+        }
+    }
+
     #[test]
     fn frames_are_held_between_updates() {
         let m = MatrixLayout::of(0).unwrap_or_else(|| unreachable!());

@@ -220,17 +220,25 @@ mod tests {
             let w: f64 = s.targets.iter().map(|t| t.1).sum();
             assert!((w - 1.0).abs() < 1e-12);
         }
-        // An interior sample's texel barycenter is the sample itself.
-        let s = samples
+        // Every sample whose four texels are all real and active hands its load to them with
+        // the sample itself as their barycenter.
+        let mut interior = 0;
+        for s in samples
             .iter()
-            .find(|s| (s.cgx_mm - 20.4).abs() < 0.9 && s.cgy_mm.abs() < 1.0 && s.cgx_mm != 20.4)
-            .unwrap_or_else(|| unreachable!());
-        let (mut x, mut y) = (0.0, 0.0);
-        for (cell, w) in s.targets {
-            let i = cell.unwrap_or_else(|| unreachable!()) - d.offset;
-            x += w * d.row_cgx_mm((i / CELLS_X) as f64);
-            y += w * MatrixLayout::col_cgy_mm((i % CELLS_X) as f64);
+            .filter(|s| s.targets.iter().all(|t| t.0.is_some()))
+        {
+            let (mut x, mut y) = (0.0, 0.0);
+            for (cell, w) in s.targets {
+                let i = cell.unwrap_or_else(|| unreachable!()) - d.offset;
+                x += w * d.row_cgx_mm((i / CELLS_X) as f64);
+                y += w * MatrixLayout::col_cgy_mm((i % CELLS_X) as f64);
+            }
+            assert!(
+                (x - s.cgx_mm).abs() < 1e-9 && (y - s.cgy_mm).abs() < 1e-9,
+                "{s:?}"
+            );
+            interior += 1;
         }
-        assert!((x - s.cgx_mm).abs() < 1e-9 && (y - s.cgy_mm).abs() < 1e-9);
+        assert!(interior > 300, "{interior}");
     }
 }
