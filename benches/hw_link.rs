@@ -81,5 +81,32 @@ fn frame_decode(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, link_cycles, frame_decode);
+/// The same cycle while the virtual hand steps the rapier cylinder world in real time.
+fn link_cycles_sim_backed(c: &mut Criterion) {
+    use sdh2_testbed::scenario::Scenario;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cylinder.toml");
+    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let hand = sdh2_testbed::sim::SimHand::new(&scenario.world.sim_config(scenario.seed))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let emu = spawn(EmulatorConfig::default(), Box::new(hand))
+        .unwrap_or_else(|e| panic!("emulator: {e}"));
+    let timeout = Duration::from_secs(1);
+    let t = TcpTransport::connect("127.0.0.1", emu.sdh_addr.port(), timeout)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut link = SdhLink::open(Box::new(t), timeout).unwrap_or_else(|e| panic!("{e}"));
+    link.set_power(&[true; 7]).unwrap_or_else(|e| panic!("{e}"));
+    let mut g = c.benchmark_group("sdh_link_loopback_sim_backed");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("tpap_set_target_get_actual", |b| {
+        b.iter(|| {
+            black_box(
+                link.set_targets_get_actual(&[90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0])
+                    .unwrap_or([0.0; 7]),
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, link_cycles, link_cycles_sim_backed, frame_decode);
 criterion_main!(benches);
