@@ -489,7 +489,9 @@ pub struct TactileOptions {
     /// Spread of one contact over the texels (`Kernel` model).
     pub patch_kernel: PatchKernel,
     /// Contact points further than this from the pad surface (inside or outside) are not
-    /// sensed (contacts on the back or the sides of a link), mm.
+    /// sensed (contacts on the back or the sides of a link), mm. rapier's contacts are soft
+    /// (about 1-2 N/mm against a fixture), so a hard press sinks a few mm: keep this well
+    /// above the expected penetration and below the link thickness (about 24 mm).
     pub max_surface_distance_mm: f64,
 }
 
@@ -503,7 +505,7 @@ impl Default for TactileOptions {
             patch_model: PatchModelKind::Skin,
             skin_depth_mm: 1.0,
             patch_kernel: PatchKernel::Quadratic,
-            max_surface_distance_mm: 3.0,
+            max_surface_distance_mm: 6.0,
         }
     }
 }
