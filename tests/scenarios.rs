@@ -53,7 +53,7 @@ fn non_finite_and_absurd_values_name_the_field() {
     for (from, to, field) in [
         ("mass_kg = 0.05", "mass_kg = nan", "world.object.mass_kg"),
         ("mass_kg = 0.05", "mass_kg = -1.0", "world.object.mass_kg"),
-        ("radius_mm = 17.0", "radius_mm = 1e300", "world.object.shape.radius_mm"),
+        ("radius_mm = 26.0", "radius_mm = 1e300", "world.object.shape.radius_mm"),
         ("lambda_mm = 1.0", "lambda_mm = inf", "controller.lambda_mm"),
         ("period_s = 0.01", "period_s = 0.0", "control.period_s"),
         ("max_steps = 300", "max_steps = 4000000000", "controller.max_steps"),
