@@ -24,6 +24,7 @@ mod config;
 mod geometry;
 mod hand;
 mod model;
+mod objects;
 mod patch;
 mod skin;
 mod world;

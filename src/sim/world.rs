@@ -5,9 +5,9 @@
 //! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
 //! leaving this module is converted back to mm / f64.
 
-use super::config::{MotorOptions, ObjectShape, SimConfig};
-use super::geometry::{ellipsoid_points_mm, two_curvature_points_mm};
+use super::config::{MotorOptions, SimConfig};
 use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
+use super::objects::insert_object;
 use crate::hand::{Axis, NUM_AXES};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -107,44 +107,6 @@ fn shape_of(p: &Primitive) -> Option<(SharedShape, UnitQuaternion<f64>)> {
             (SharedShape::convex_hull(&pts)?, UnitQuaternion::identity())
         }
     })
-}
-
-/// The rapier shape of the object, in the object frame.
-pub(crate) fn object_shape(shape: &ObjectShape) -> Option<SharedShape> {
-    let m = |v: f64| (v / 1000.0) as f32;
-    let hull = |pts: Vec<[f64; 3]>| {
-        let pts: Vec<Vector> = pts.into_iter().map(vec_m).collect();
-        SharedShape::convex_hull(&pts)
-    };
-    match *shape {
-        ObjectShape::Cylinder {
-            radius_mm,
-            length_mm,
-        } => Some(SharedShape::cylinder(m(0.5 * length_mm), m(radius_mm))),
-        ObjectShape::Ellipsoid {
-            semi_axes_mm,
-            facet_deg,
-        } => hull(ellipsoid_points_mm(semi_axes_mm, facet_deg)),
-        ObjectShape::TwoCurvature {
-            radius_a_mm,
-            radius_b_mm,
-            center_distance_mm,
-            length_mm,
-            facet_deg,
-        } => hull(two_curvature_points_mm(
-            radius_a_mm,
-            radius_b_mm,
-            center_distance_mm,
-            length_mm,
-            facet_deg,
-        )),
-        ObjectShape::Sphere { radius_mm } => Some(SharedShape::ball(m(radius_mm))),
-        ObjectShape::Box { size_mm } => Some(SharedShape::cuboid(
-            m(0.5 * size_mm[0]),
-            m(0.5 * size_mm[1]),
-            m(0.5 * size_mm[2]),
-        )),
-    }
 }
 
 /// Where one model link lives in rapier.
@@ -398,7 +360,7 @@ impl World {
                 offset: mm.offset_rad as f32,
             });
         }
-        let object_body = insert_object(&mut pw, config)?;
+        let object_body = insert_object(&mut pw, config, OBJECT_GROUP, HAND_GROUP)?;
         let object_collider = pw
             .colliders
             .iter()
@@ -582,35 +544,4 @@ impl World {
         let body = self.pw.bodies.get(lb.body)?;
         Some(from_pose(body.position()) * lb.body_from_link_mm)
     }
-}
-
-fn insert_object(pw: &mut PhysicsWorld, config: &SimConfig) -> Result<RigidBodyHandle, BuildError> {
-    let o = &config.object;
-    let pose_mm = Isometry3::from_parts(
-        Translation3::new(o.position_mm[0], o.position_mm[1], o.position_mm[2]),
-        rpy_deg(o.orientation_rpy_deg),
-    );
-    let builder = if config.physics.object_release_force_n > 0.0 {
-        RigidBodyBuilder::kinematic_position_based()
-    } else {
-        RigidBodyBuilder::dynamic()
-    };
-    let body = pw.bodies.insert(
-        builder
-            .pose(to_pose(&pose_mm))
-            .can_sleep(false)
-            .angular_damping(config.physics.object_angular_damping_per_s as f32),
-    );
-    let shape =
-        object_shape(&o.shape).ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
-    let c = ColliderBuilder::new(shape)
-        .mass(o.mass_kg as f32)
-        .friction(o.friction as f32)
-        .collision_groups(InteractionGroups::new(
-            OBJECT_GROUP,
-            HAND_GROUP,
-            InteractionTestMode::And,
-        ));
-    pw.colliders.insert_with_parent(c, body, &mut pw.bodies);
-    Ok(body)
 }
