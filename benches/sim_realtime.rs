@@ -1,7 +1,9 @@
 //! Real-time factor of the simulated SDH2: the two-finger cylinder grasp held against gravity,
-//! with a full tactile frame (patch model, noise, threshold, 12-bit) produced every physics
-//! step. Run with `cargo bench --bench sim_realtime`; the real-time factor is printed at the
-//! end (simulated seconds per wall second), next to criterion's time per 0.1 simulated s.
+//! with a full tactile frame (skin patch model, noise, threshold, 12-bit) produced every
+//! physics step, plus the default 30 frames/s for comparison. Run with
+//! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
+//! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
+//! simulated s.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::backend::HandBackend;
@@ -12,11 +14,11 @@ use std::time::Instant;
 
 const SIM_CHUNK_S: f64 = 0.1;
 
-fn grasped(dt_s: f64, substeps: usize) -> Option<SimHand> {
+fn grasped(dt_s: f64, substeps: usize, frame_rate_hz: f64) -> Option<SimHand> {
     let mut c = SimConfig::default();
     c.physics.dt_s = dt_s;
     c.physics.substeps = substeps;
-    c.tactile.frame_rate_hz = 1.0 / dt_s; // a new frame every step
+    c.tactile.frame_rate_hz = frame_rate_hz;
     let mut hand = SimHand::new(&c).ok()?;
     hand.command_targets(&JointVector::from_deg([
         90.0, 6.0, -6.0, -90.0, 0.0, 6.0, -6.0,
@@ -28,28 +30,36 @@ fn grasped(dt_s: f64, substeps: usize) -> Option<SimHand> {
 
 fn bench(c: &mut Criterion) {
     let mut report = Vec::new();
-    for (dt_s, substeps) in [(0.002, 4), (0.001, 4), (0.001, 8)] {
-        let Some(mut hand) = grasped(dt_s, substeps) else {
+    let cases = [
+        (0.002, 4, true),
+        (0.001, 4, true),
+        (0.001, 8, true),
+        (0.002, 4, false),
+    ];
+    for (dt_s, substeps, every_step) in cases {
+        let rate_hz = if every_step { 1.0 / dt_s } else { 30.0 };
+        let frames = if every_step {
+            "frames_every_step"
+        } else {
+            "frames_30hz"
+        };
+        let Some(mut hand) = grasped(dt_s, substeps, rate_hz) else {
             eprintln!("sim_realtime: the grasp failed for dt {dt_s} s, {substeps} substeps");
             continue;
         };
         let name = format!(
-            "cylinder_grasp_0.1s_dt{}ms_{}substeps",
-            dt_s * 1000.0,
-            substeps
+            "cylinder_grasp_0.1s_dt{}ms_{substeps}substeps_{frames}",
+            dt_s * 1000.0
         );
         c.bench_function(&name, |b| b.iter(|| black_box(hand.advance(SIM_CHUNK_S))));
         let t0 = Instant::now();
         let sim_s = 5.0;
         if hand.advance(sim_s).is_ok() {
-            report.push((dt_s, substeps, sim_s / t0.elapsed().as_secs_f64()));
+            report.push((name, sim_s / t0.elapsed().as_secs_f64()));
         }
     }
-    for (dt_s, substeps, rtf) in report {
-        eprintln!(
-            "sim_realtime: dt {} ms, {substeps} substeps, frames every step: real-time factor {rtf:.0}",
-            dt_s * 1000.0
-        );
+    for (name, rtf) in report {
+        eprintln!("sim_realtime: {name}: real-time factor {rtf:.0}");
     }
 }
 
