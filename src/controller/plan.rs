@@ -75,7 +75,7 @@ fn toward_zero(theta: f64, step: f64) -> f64 {
 
 /// Plan step k -> k+1, or say why the hand cannot move.
 pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
-    let ind = if input.k % 2 == 0 {
+    let ind = if input.k.is_multiple_of(2) {
         Finger::F1
     } else {
         Finger::F2
@@ -102,7 +102,7 @@ pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, St
     // Eq. 21: the segment keeps pointing at the follower's old contact.
     let dir = p_fol_now.point - p_ind.point;
     let norm = dir.norm();
-    if !(norm > 1e-9) {
+    if norm.is_nan() || norm <= 1e-9 {
         return Err(StopReason::UnreachableContact { finger: fol });
     }
     let target = p_ind.point + dir * (d_next / norm);

@@ -60,7 +60,7 @@ impl ProgressObserver {
 impl RunObserver for ProgressObserver {
     fn on_tick(&mut self, tick: &TickInfo<'_>) {
         self.bar.set_position((tick.time_s * 1000.0) as u64);
-        if (tick.time_s * 1000.0) as u64 % 100 == 0 {
+        if ((tick.time_s * 1000.0) as u64).is_multiple_of(100) {
             self.bar.set_message(format!("{:.1} s, {} steps", tick.time_s, self.steps));
         }
     }

@@ -73,7 +73,7 @@ impl WorldSpec {
         SimConfig {
             physics: self.physics.clone(),
             object: self.object,
-            tactile: self.tactile.clone(),
+            tactile: self.tactile,
             gravity_m_s2: self.gravity_m_s2,
             seed,
             initial_joints_deg: self.initial_joints_deg,

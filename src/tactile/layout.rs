@@ -48,7 +48,7 @@ impl MatrixLayout {
             return None;
         }
         let finger = index / 2;
-        let part = if index % 2 == 0 {
+        let part = if index.is_multiple_of(2) {
             PadPart::Proximal
         } else {
             PadPart::Distal
@@ -58,7 +58,7 @@ impl MatrixLayout {
             PadPart::Distal => DISTAL_CELLS_Y,
         };
         let offset = finger * CELLS_X * (PROXIMAL_CELLS_Y + DISTAL_CELLS_Y)
-            + if index % 2 == 1 {
+            + if !index.is_multiple_of(2) {
                 CELLS_X * PROXIMAL_CELLS_Y
             } else {
                 0
