@@ -25,15 +25,26 @@ fn main() -> ExitCode {
         }
         Command::Check(c) => {
             let bad = cli::check::execute(&c);
-            ExitCode::from(if bad == 0 { cli::EXIT_OK } else { cli::EXIT_BAD_INPUT })
+            ExitCode::from(if bad == 0 {
+                cli::EXIT_OK
+            } else {
+                cli::EXIT_BAD_INPUT
+            })
         }
         Command::Emulate(e) => match sdh2_testbed::emulator::run(&e) {
             Ok(()) => ExitCode::from(cli::EXIT_OK),
             Err(err) => {
                 eprintln!("sdh2 emulate: {err}");
                 use sdh2_testbed::emulator::EmulatorError;
-                let bad_input = matches!(err, EmulatorError::Config { .. } | EmulatorError::Scenario(_));
-                ExitCode::from(if bad_input { cli::EXIT_BAD_INPUT } else { cli::EXIT_BACKEND })
+                let bad_input = matches!(
+                    err,
+                    EmulatorError::Config { .. } | EmulatorError::Scenario(_)
+                );
+                ExitCode::from(if bad_input {
+                    cli::EXIT_BAD_INPUT
+                } else {
+                    cli::EXIT_BACKEND
+                })
             }
         },
         Command::Kin(k) => match cli::kin::run(&k) {

@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn sdh2(args: &[&std::ffi::OsStr]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sdh2")).args(args).output().unwrap_or_else(|e| panic!("{e}"))
+    Command::new(env!("CARGO_BIN_EXE_sdh2"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn scenario() -> PathBuf {
@@ -15,7 +18,9 @@ fn scenario() -> PathBuf {
 
 fn rerun_cli() -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path).map(|d| d.join("rerun")).find(|p| p.is_file())
+    std::env::split_paths(&path)
+        .map(|d| d.join("rerun"))
+        .find(|p| p.is_file())
 }
 
 #[test]
@@ -23,21 +28,49 @@ fn saved_recording_verifies_and_is_reproducible() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let (a, b) = (dir.path().join("a.rrd"), dir.path().join("b.rrd"));
     for file in [&a, &b] {
-        let out = sdh2(&["run".as_ref(), scenario().as_os_str(), "--save".as_ref(), file.as_os_str()]);
-        assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+        let out = sdh2(&[
+            "run".as_ref(),
+            scenario().as_os_str(),
+            "--save".as_ref(),
+            file.as_os_str(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let len = std::fs::metadata(file).map(|m| m.len()).unwrap_or(0);
         assert!(len > 10_000, "{} is only {len} bytes", file.display());
     }
     match rerun_cli() {
         Some(cli) => {
-            let out = Command::new(&cli).args(["rrd", "verify"]).args([&a, &b]).output().unwrap_or_else(|e| panic!("{e}"));
-            assert!(out.status.success(), "rrd verify: {}", String::from_utf8_lossy(&out.stderr));
+            let out = Command::new(&cli)
+                .args(["rrd", "verify"])
+                .args([&a, &b])
+                .output()
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                out.status.success(),
+                "rrd verify: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             // Row ids are wall-clock TUIDs and chunk order follows a hash map (rerun 0.36):
             // the data, not the bytes, is what must match.
-            let out = Command::new(&cli).args(["rrd", "compare", "--unordered"]).args([&a, &b]).output().unwrap_or_else(|e| panic!("{e}"));
-            assert!(out.status.success(), "rrd compare: {}", String::from_utf8_lossy(&out.stderr));
+            let out = Command::new(&cli)
+                .args(["rrd", "compare", "--unordered"])
+                .args([&a, &b])
+                .output()
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                out.status.success(),
+                "rrd compare: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
         }
-        None if std::env::var_os("CI").is_some() => panic!("CI must have the rerun CLI (pip install rerun-sdk==0.36.3)"),
+        None if std::env::var_os("CI").is_some() => {
+            panic!("CI must have the rerun CLI (pip install rerun-sdk==0.36.3)")
+        }
         None => eprintln!("note: rerun CLI not on PATH; verify skipped"),
     }
 }
@@ -46,19 +79,53 @@ fn saved_recording_verifies_and_is_reproducible() {
 fn plot_writes_the_two_figures() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let figs = dir.path().join("figs");
-    let out = sdh2(&["run".as_ref(), scenario().as_os_str(), "--plot".as_ref(), figs.as_os_str()]);
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = sdh2(&[
+        "run".as_ref(),
+        scenario().as_os_str(),
+        "--plot".as_ref(),
+        figs.as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for name in ["qc.svg", "joints.svg"] {
-        let text = std::fs::read_to_string(figs.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(text.contains("<svg") && text.contains("polyline") || text.contains("path"), "{name}");
+        let text =
+            std::fs::read_to_string(figs.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            text.contains("<svg") && text.contains("polyline") || text.contains("path"),
+            "{name}"
+        );
     }
 }
 
 #[test]
 fn unwritable_outputs_are_bad_input() {
-    let out = sdh2(&["run".as_ref(), scenario().as_os_str(), "--save".as_ref(), "/nonexistent/dir/x.rrd".as_ref()]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = sdh2(&["run".as_ref(), scenario().as_os_str(), "--summary".as_ref(), "/nonexistent/dir/s.json".as_ref()]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = sdh2(&[
+        "run".as_ref(),
+        scenario().as_os_str(),
+        "--save".as_ref(),
+        "/nonexistent/dir/x.rrd".as_ref(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = sdh2(&[
+        "run".as_ref(),
+        scenario().as_os_str(),
+        "--summary".as_ref(),
+        "/nonexistent/dir/s.json".as_ref(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/dir/s.json"));
 }

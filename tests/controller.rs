@@ -99,7 +99,7 @@ fn rolling_circle_run_improves_comfort_and_alternates_roles() {
             let (from, to) = (a.targets_deg[j], b.targets_deg[j]);
             let moved = from.abs() - to.abs();
             assert!(
-                moved >= -1e-9 && moved <= 0.5 + 1e-9,
+                (-1e-9..=0.5 + 1e-9).contains(&moved),
                 "step {}: joint {j} {from} -> {to}",
                 a.k
             );

@@ -21,7 +21,8 @@ fn assert_close(a: Vec2, b: [f64; 2], tol: f64) {
 #[test]
 fn golden_forward_kinematics() {
     // (finger, prox, dist, cgx) -> contact, normal
-    let cases: [(Finger, f64, f64, f64, [f64; 2], [f64; 2]); 7] = [
+    type Case = (Finger, f64, f64, f64, [f64; 2], [f64; 2]);
+    let cases: [Case; 7] = [
         (Finger::F1, 0.0, 0.0, 0.0, [15.0, 104.0], [1.0, 0.0]),
         (Finger::F1, 0.0, 0.0, 16.0, [15.0, 120.0], [1.0, 0.0]),
         (

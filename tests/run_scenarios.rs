@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn scenario(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(format!("{name}.toml"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(format!("{name}.toml"))
 }
 
 fn run(name: &str, extra: &[&str]) -> (i32, serde_json::Value, String) {
@@ -21,14 +23,23 @@ fn run(name: &str, extra: &[&str]) -> (i32, serde_json::Value, String) {
         .output()
         .unwrap_or_else(|e| panic!("{e}"));
     let text = std::fs::read_to_string(&summary).unwrap_or_else(|e| {
-        panic!("{name}: no summary ({e}); stderr: {}", String::from_utf8_lossy(&out.stderr))
+        panic!(
+            "{name}: no summary ({e}); stderr: {}",
+            String::from_utf8_lossy(&out.stderr)
+        )
     });
     let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
-    (out.status.code().unwrap_or(-1), v, String::from_utf8_lossy(&out.stdout).into_owned())
+    (
+        out.status.code().unwrap_or(-1),
+        v,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
 }
 
 fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().map(|a| a.iter().filter_map(|x| x.as_f64()).collect()).unwrap_or_default()
+    v.as_array()
+        .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+        .unwrap_or_default()
 }
 
 /// The done criteria of the paper's experiments, checked here independently of the
@@ -47,11 +58,18 @@ fn paper_criteria(name: &str, min_drop: f64) {
         assert!(w[1] <= w[0], "{name}: Qc rose {} -> {}", w[0], w[1]);
     }
     let drop = (qc[0] - qc[steps]) / qc[0];
-    assert!(drop >= min_drop, "{name}: Qc fell by {:.1}% only", 100.0 * drop);
+    assert!(
+        drop >= min_drop,
+        "{name}: Qc fell by {:.1}% only",
+        100.0 * drop
+    );
     let joints = v["joints_deg"].as_array().cloned().unwrap_or_default();
     assert_eq!(joints.len(), steps + 1);
     let size = |j: &serde_json::Value| floats(j).iter().map(|x| x.abs()).sum::<f64>();
-    assert!(size(&joints[steps]) < size(&joints[0]), "{name}: joints did not move toward 0");
+    assert!(
+        size(&joints[steps]) < size(&joints[0]),
+        "{name}: joints did not move toward 0"
+    );
     for key in ["grasp_force_n", "cgx_mm"] {
         assert_eq!(v[key].as_array().map(Vec::len), Some(steps + 1), "{key}");
     }
@@ -77,7 +95,11 @@ fn two_curvature_meets_the_paper_criteria() {
 fn variants_end_on_their_own_stop_reasons() {
     for (name, reasons, dropped) in [
         ("cylinder_friction_limit", vec!["friction_limit"], false),
-        ("cylinder_weak_grasp", vec!["grasp_failed", "contact_lost"], true),
+        (
+            "cylinder_weak_grasp",
+            vec!["grasp_failed", "contact_lost"],
+            true,
+        ),
         ("cylinder_stop_request", vec!["stop_requested"], false),
     ] {
         let (code, v, out) = run(name, &[]);
@@ -93,9 +115,19 @@ fn the_object_survives_a_scripted_push() {
     let (code, v, out) = run("cylinder_push", &[]);
     assert_eq!(code, 0, "{out}");
     assert_eq!(v["object_dropped"], false);
-    let events: Vec<String> = v["events"].as_array().map(|a| a.iter().filter_map(|e| e.as_str().map(str::to_owned)).collect()).unwrap_or_default();
+    let events: Vec<String> = v["events"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|e| e.as_str().map(str::to_owned))
+                .collect()
+        })
+        .unwrap_or_default();
     assert!(events.iter().any(|e| e.contains("impulse")), "{events:?}");
-    assert!(events.iter().any(|e| e.contains("controller.mu = 0.45")), "{events:?}");
+    assert!(
+        events.iter().any(|e| e.contains("controller.mu = 0.45")),
+        "{events:?}"
+    );
     assert!(v["steps"].as_u64().unwrap_or(0) > 12);
 }
 
@@ -111,12 +143,20 @@ fn same_scenario_and_seed_give_the_same_run() {
 fn a_failed_expectation_exits_1() {
     // The stop-request variant cannot meet the cylinder's expectation of a 75% Qc drop:
     // write a copy with that expectation and check the exit status.
-    let text = std::fs::read_to_string(scenario("cylinder_stop_request")).unwrap_or_else(|e| panic!("{e}"));
-    let text = text.replace("max_steps = 10\n", "max_steps = 10\nmin_qc_drop_fraction = 0.9\n");
+    let text = std::fs::read_to_string(scenario("cylinder_stop_request"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let text = text.replace(
+        "max_steps = 10\n",
+        "max_steps = 10\nmin_qc_drop_fraction = 0.9\n",
+    );
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let path = dir.path().join("strict.toml");
     std::fs::write(&path, text).unwrap_or_else(|e| panic!("{e}"));
-    let out = Command::new(env!("CARGO_BIN_EXE_sdh2")).arg("run").arg(&path).output().unwrap_or_else(|e| panic!("{e}"));
+    let out = Command::new(env!("CARGO_BIN_EXE_sdh2"))
+        .arg("run")
+        .arg(&path)
+        .output()
+        .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stdout).contains("NOT MET"));
 }

@@ -37,7 +37,6 @@ pub enum Command {
     Kin(kin::KinCommand),
     /// Serve a virtual SDH2 (joint and tactile protocols over TCP) backed by the simulator.
     Emulate(Box<crate::emulator::EmulateArgs>),
-
 }
 
 /// Parse a finite f64 (rejects NaN and infinities with a clear message).

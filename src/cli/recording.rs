@@ -10,23 +10,42 @@ use std::path::PathBuf;
 
 /// Where the hand model lives.
 pub fn urdf_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets").join("sdh2.urdf")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join("sdh2.urdf")
 }
 
 /// The object's drawable geometry.
 pub fn object_visual(shape: &ObjectShape) -> ObjectVisual {
     match *shape {
-        ObjectShape::Cylinder { radius_mm, length_mm } => {
-            ObjectVisual::Cylinder { radius_mm, length_mm, axis: [0.0, 1.0, 0.0] }
-        }
+        ObjectShape::Cylinder {
+            radius_mm,
+            length_mm,
+        } => ObjectVisual::Cylinder {
+            radius_mm,
+            length_mm,
+            axis: [0.0, 1.0, 0.0],
+        },
         ObjectShape::Ellipsoid { semi_axes_mm, .. } => ObjectVisual::Ellipsoid { semi_axes_mm },
-        ObjectShape::TwoCurvature { radius_a_mm, radius_b_mm, center_distance_mm, length_mm, facet_deg } => {
-            ObjectVisual::ConvexHull {
-                points_mm: two_curvature_points_mm(radius_a_mm, radius_b_mm, center_distance_mm, length_mm, facet_deg),
-            }
-        }
+        ObjectShape::TwoCurvature {
+            radius_a_mm,
+            radius_b_mm,
+            center_distance_mm,
+            length_mm,
+            facet_deg,
+        } => ObjectVisual::ConvexHull {
+            points_mm: two_curvature_points_mm(
+                radius_a_mm,
+                radius_b_mm,
+                center_distance_mm,
+                length_mm,
+                facet_deg,
+            ),
+        },
         ObjectShape::Sphere { radius_mm } => ObjectVisual::Sphere { radius_mm },
-        ObjectShape::Box { size_mm } => ObjectVisual::Box { half_sizes_mm: size_mm.map(|s| 0.5 * s) },
+        ObjectShape::Box { size_mm } => ObjectVisual::Box {
+            half_sizes_mm: size_mm.map(|s| 0.5 * s),
+        },
     }
 }
 
@@ -51,7 +70,10 @@ pub struct RecordingObserver<'a> {
 impl<'a> RecordingObserver<'a> {
     /// Observe into `recorder`.
     pub fn new(recorder: &'a mut Recorder) -> Self {
-        RecordingObserver { recorder, error: None }
+        RecordingObserver {
+            recorder,
+            error: None,
+        }
     }
 
     fn keep(&mut self, r: Result<(), RecordError>) {

@@ -1,9 +1,9 @@
 //! `sdh2 run`: one scenario, headless, on the simulator or the real hand.
 
+use super::recording::{self, RecordingObserver};
 use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::backend::{BackendKind, HandBackend, SafeHand, SafetyLimits};
 use crate::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
-use super::recording::{self, RecordingObserver};
 use crate::record::Recorder;
 use crate::runner::{ProgressObserver, RunSummary, run};
 use crate::scenario::Scenario;
@@ -67,13 +67,18 @@ fn cannot_write(path: &Path, what: &str, e: std::io::Error) -> RunCommandError {
 
 /// Run the scenario; returns the exit status (0 met, 1 not met) after printing the summary.
 pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommandError> {
-    let scenario = Scenario::load(&args.scenario).map_err(|e| RunCommandError::BadInput(e.to_string()))?;
+    let scenario =
+        Scenario::load(&args.scenario).map_err(|e| RunCommandError::BadInput(e.to_string()))?;
     let seed = args.seed.unwrap_or(scenario.seed);
     let kind = args.backend.unwrap_or(scenario.backend);
     let safety = SafetyLimits::sdh2(scenario.control.max_target_step_deg);
     // Validate everything that can be bad input before touching a backend.
     let hw_config = match kind {
-        BackendKind::Sdh2 => Some(args.hardware.validate().map_err(|e| RunCommandError::BadInput(e.to_string()))?),
+        BackendKind::Sdh2 => Some(
+            args.hardware
+                .validate()
+                .map_err(|e| RunCommandError::BadInput(e.to_string()))?,
+        ),
         BackendKind::Sim => None,
     };
     // Open every output before the run, so that a bad path costs no run.
@@ -93,7 +98,8 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
     let (mut backend, extraction): (Box<dyn HandBackend>, ContactExtraction) = match hw_config {
         None => {
             let config = scenario.world.sim_config(seed);
-            let hand = SimHand::new(&config).map_err(|e| RunCommandError::Backend(format!("simulator: {e}")))?;
+            let hand = SimHand::new(&config)
+                .map_err(|e| RunCommandError::Backend(format!("simulator: {e}")))?;
             let t = &config.tactile;
             let extraction = ContactExtraction {
                 threshold: t.threshold_counts,
@@ -104,7 +110,10 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         }
         Some(cfg) => {
             let h = &scenario.hardware;
-            let settings = Sdh2Settings { move_current_a: h.current_limit_a, ..Sdh2Settings::default() };
+            let settings = Sdh2Settings {
+                move_current_a: h.current_limit_a,
+                ..Sdh2Settings::default()
+            };
             let hand = Sdh2Hand::connect_config(&cfg, &settings)
                 .map_err(|e| RunCommandError::Backend(format!("sdh2: {e}")))?;
             let extraction = ContactExtraction {
@@ -115,21 +124,35 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
             (Box::new(SafeHand::new(hand, safety)), extraction)
         }
     };
-    let mut progress = ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
+    let mut progress =
+        ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
     let (outcome, record_error) = match recorder.as_mut() {
         Some(r) => {
             let mut rec = RecordingObserver::new(r);
-            let outcome = run(&scenario, &mut backend, &extraction, &mut (&mut progress, &mut rec), &cancel);
+            let outcome = run(
+                &scenario,
+                &mut backend,
+                &extraction,
+                &mut (&mut progress, &mut rec),
+                &cancel,
+            );
             (outcome, rec.error)
         }
-        None => (run(&scenario, &mut backend, &extraction, &mut progress, &cancel), None),
+        None => (
+            run(&scenario, &mut backend, &extraction, &mut progress, &cancel),
+            None,
+        ),
     };
-    let outcome = outcome.map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
+    let outcome =
+        outcome.map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
     if let Some(e) = record_error {
-        return Err(RunCommandError::Backend(format!("rerun: the recording is incomplete: {e}")));
+        return Err(RunCommandError::Backend(format!(
+            "rerun: the recording is incomplete: {e}"
+        )));
     }
     if let Some(r) = recorder {
-        r.finish().map_err(|e| RunCommandError::Backend(format!("rerun: {e}")))?;
+        r.finish()
+            .map_err(|e| RunCommandError::Backend(format!("rerun: {e}")))?;
     }
     let summary = RunSummary::new(&scenario, kind.name(), seed, &outcome);
     print!("{}", summary.human());
@@ -146,5 +169,9 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
             println!("  figure: {}", f.display());
         }
     }
-    Ok(if summary.expected_met { EXIT_OK } else { EXIT_FAILED })
+    Ok(if summary.expected_met {
+        EXIT_OK
+    } else {
+        EXIT_FAILED
+    })
 }

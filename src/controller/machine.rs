@@ -209,7 +209,11 @@ impl Controller {
         let limit = p.close_limit_deg.to_radians();
         let mut q = self.commanded;
         for f in Finger::BOTH {
-            let advance = if touching { grasp_force < p.desired_force_n } else { forces[f.index()] < touch };
+            let advance = if touching {
+                grasp_force < p.desired_force_n
+            } else {
+                forces[f.index()] < touch
+            };
             if !advance {
                 continue;
             }

@@ -49,8 +49,14 @@ pub struct ProgressObserver {
 impl ProgressObserver {
     /// A bar for a run of at most `max_time_s`; drawn only when `visible`.
     pub fn new(max_time_s: f64, visible: bool) -> Self {
-        let bar = if visible { ProgressBar::new((max_time_s * 1000.0) as u64) } else { ProgressBar::hidden() };
-        if let Ok(style) = ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} t = {msg}") {
+        let bar = if visible {
+            ProgressBar::new((max_time_s * 1000.0) as u64)
+        } else {
+            ProgressBar::hidden()
+        };
+        if let Ok(style) =
+            ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} t = {msg}")
+        {
             bar.set_style(style);
         }
         ProgressObserver { bar, steps: 0 }
@@ -61,7 +67,8 @@ impl RunObserver for ProgressObserver {
     fn on_tick(&mut self, tick: &TickInfo<'_>) {
         self.bar.set_position((tick.time_s * 1000.0) as u64);
         if ((tick.time_s * 1000.0) as u64).is_multiple_of(100) {
-            self.bar.set_message(format!("{:.1} s, {} steps", tick.time_s, self.steps));
+            self.bar
+                .set_message(format!("{:.1} s, {} steps", tick.time_s, self.steps));
         }
     }
     fn on_step(&mut self, step: &StepRecord) {

@@ -48,7 +48,10 @@ impl RunOutcome {
 
     /// A readable stop reason.
     pub fn stop_detail(&self) -> String {
-        self.stop.map_or_else(|| "the run reached its time limit".to_owned(), |r| r.to_string())
+        self.stop.map_or_else(
+            || "the run reached its time limit".to_owned(),
+            |r| r.to_string(),
+        )
     }
 }
 
@@ -95,7 +98,9 @@ fn drive<B: HandBackend + ?Sized>(
 ) -> Result<RunOutcome, RunError> {
     let mut ctl = Controller::new(s.controller.clone())?;
     let pads = Finger::BOTH.map(|f| MatrixLayout::of(f.matrix(PadPart::Distal)));
-    let [Some(pad1), Some(pad2)] = pads else { unreachable!("fingertip matrices 1 and 5 exist") };
+    let [Some(pad1), Some(pad2)] = pads else {
+        unreachable!("fingertip matrices 1 and 5 exist")
+    };
     let mut fired = vec![false; s.events.len()];
     let mut out = RunOutcome {
         stop: None,
@@ -121,7 +126,8 @@ fn drive<B: HandBackend + ?Sized>(
         if !cancelled && cancel.load(Ordering::Relaxed) {
             cancelled = true;
             ctl.request_stop();
-            out.warnings.push(format!("interrupted at t = {t:.3} s: stop requested"));
+            out.warnings
+                .push(format!("interrupted at t = {t:.3} s: stop requested"));
         }
         let accepted = out.records.last().map(|r| r.k);
         for (i, ev) in s.events.iter().enumerate() {
@@ -134,13 +140,22 @@ fn drive<B: HandBackend + ?Sized>(
             }
             fired[i] = true;
             let line = fire(&ev.action, &mut ctl, backend, &mut out.warnings)?;
-            out.fired.push(format!("t = {t:.3} s, step {}: {line}", accepted.map_or(-1, i64::from)));
+            out.fired.push(format!(
+                "t = {t:.3} s, step {}: {line}",
+                accepted.map_or(-1, i64::from)
+            ));
         }
         let joints = backend.read_joints()?;
         let frame = backend.read_tactile()?;
-        let contacts = [extract_contact(&frame, &pad1, extraction), extract_contact(&frame, &pad2, extraction)];
+        let contacts = [
+            extract_contact(&frame, &pad1, extraction),
+            extract_contact(&frame, &pad2, extraction),
+        ];
         last_pads = contacts.map(|c| c.in_contact);
-        let cmd = ctl.update(&Observation { joints, pads: contacts });
+        let cmd = ctl.update(&Observation {
+            joints,
+            pads: contacts,
+        });
         for e in &cmd.events {
             match e {
                 Event::StepAccepted(r) => {
@@ -158,7 +173,10 @@ fn drive<B: HandBackend + ?Sized>(
         if let Some(o) = object {
             match reference {
                 None if !out.records.is_empty() => reference = Some(o.position_mm),
-                Some(r) if fall_mm(r, o.position_mm, s.world.gravity_m_s2) > s.control.drop_distance_mm => {
+                Some(r)
+                    if fall_mm(r, o.position_mm, s.world.gravity_m_s2)
+                        > s.control.drop_distance_mm =>
+                {
                     out.object_dropped = true
                 }
                 _ => {}
@@ -193,14 +211,19 @@ fn fire<B: HandBackend + ?Sized>(
     backend: &mut B,
     warnings: &mut Vec<String>,
 ) -> Result<String, RunError> {
-    let disturb = |backend: &mut B, d: Disturbance, what: String, warnings: &mut Vec<String>| match backend.disturb(d) {
-        Ok(()) => Ok(what),
-        Err(BackendError::Unsupported { backend, what: cap }) => {
-            warnings.push(format!("the {backend} backend does not support {cap}: `{what}` skipped"));
-            Ok(format!("{what} (skipped)"))
-        }
-        Err(e) => Err(RunError::Backend(e)),
-    };
+    let disturb =
+        |backend: &mut B, d: Disturbance, what: String, warnings: &mut Vec<String>| match backend
+            .disturb(d)
+        {
+            Ok(()) => Ok(what),
+            Err(BackendError::Unsupported { backend, what: cap }) => {
+                warnings.push(format!(
+                    "the {backend} backend does not support {cap}: `{what}` skipped"
+                ));
+                Ok(format!("{what} (skipped)"))
+            }
+            Err(e) => Err(RunError::Backend(e)),
+        };
     match action {
         Action::Stop => {
             ctl.request_stop();
@@ -208,13 +231,21 @@ fn fire<B: HandBackend + ?Sized>(
         }
         Action::Impulse { impulse_ns } => disturb(
             backend,
-            Disturbance::Impulse { impulse_ns: *impulse_ns },
+            Disturbance::Impulse {
+                impulse_ns: *impulse_ns,
+            },
             format!("impulse {} N*s on the object", vec3(impulse_ns)),
             warnings,
         ),
-        Action::Force { force_n, duration_s } => disturb(
+        Action::Force {
+            force_n,
+            duration_s,
+        } => disturb(
             backend,
-            Disturbance::Force { force_n: *force_n, duration_s: *duration_s },
+            Disturbance::Force {
+                force_n: *force_n,
+                duration_s: *duration_s,
+            },
             format!("force {} N for {duration_s} s on the object", vec3(force_n)),
             warnings,
         ),

@@ -49,8 +49,13 @@ impl RunSummary {
         let r = &outcome.records;
         let qc: Vec<f64> = r.iter().map(|s| s.qc).collect();
         let joints: Vec<[f64; 4]> = r.iter().map(|s| s.joints_deg).collect();
-        let check: ExpectationCheck =
-            check_expectation(&scenario.expect, outcome.stop_name(), outcome.object_dropped, &qc, &joints);
+        let check: ExpectationCheck = check_expectation(
+            &scenario.expect,
+            outcome.stop_name(),
+            outcome.object_dropped,
+            &qc,
+            &joints,
+        );
         RunSummary {
             scenario: scenario.name.clone(),
             backend: backend.to_owned(),
@@ -87,7 +92,11 @@ impl RunSummary {
             self.stop_detail,
             self.steps,
             qc,
-            if self.object_dropped { "dropped" } else { "held" },
+            if self.object_dropped {
+                "dropped"
+            } else {
+                "held"
+            },
             self.sim_time_s,
         );
         for e in &self.events {
