@@ -26,7 +26,10 @@ pub fn check_expectation(
 ) -> ExpectationCheck {
     let mut failures = Vec::new();
     if !e.stop_reason.iter().any(|r| r == stop_reason) {
-        failures.push(format!("stopped on `{stop_reason}`, expected one of: {}", e.stop_reason.join(", ")));
+        failures.push(format!(
+            "stopped on `{stop_reason}`, expected one of: {}",
+            e.stop_reason.join(", ")
+        ));
     }
     if e.object_held == object_dropped {
         failures.push(if object_dropped {
@@ -47,7 +50,12 @@ pub fn check_expectation(
         failures.push(format!("{steps} steps accepted, expected at most {hi}"));
     }
     if let Some(w) = qc.windows(2).position(|w| w[1] > w[0]) {
-        failures.push(format!("Qc rose over accepted steps at step {}: {:.6} -> {:.6}", w + 1, qc[w], qc[w + 1]));
+        failures.push(format!(
+            "Qc rose over accepted steps at step {}: {:.6} -> {:.6}",
+            w + 1,
+            qc[w],
+            qc[w + 1]
+        ));
     }
     if let Some(min_drop) = e.min_qc_drop_fraction {
         match (qc.first(), qc.last()) {
@@ -96,13 +104,25 @@ mod tests {
 
     #[test]
     fn met_when_everything_holds() {
-        let c = check_expectation(&e(), "step_limit", false, &[0.1, 0.06, 0.04], &[[20.0; 4], [10.0; 4], [5.0; 4]]);
+        let c = check_expectation(
+            &e(),
+            "step_limit",
+            false,
+            &[0.1, 0.06, 0.04],
+            &[[20.0; 4], [10.0; 4], [5.0; 4]],
+        );
         assert!(c.met(), "{:?}", c.failures);
     }
 
     #[test]
     fn every_failure_is_named() {
-        let c = check_expectation(&e(), "contact_lost", true, &[0.1, 0.11], &[[20.0; 4], [25.0; 4]]);
+        let c = check_expectation(
+            &e(),
+            "contact_lost",
+            true,
+            &[0.1, 0.11],
+            &[[20.0; 4], [25.0; 4]],
+        );
         assert_eq!(c.failures.len(), 6, "{:?}", c.failures);
     }
 }

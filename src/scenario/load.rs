@@ -52,8 +52,10 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 impl Scenario {
     /// Read and validate a scenario file.
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Io { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         parse_scenario(&text, path)
     }
 }
@@ -62,7 +64,14 @@ impl Scenario {
 pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        let source_line: String = text.lines().nth(line - 1).unwrap_or("").trim().chars().take(120).collect();
+        let source_line: String = text
+            .lines()
+            .nth(line - 1)
+            .unwrap_or("")
+            .trim()
+            .chars()
+            .take(120)
+            .collect();
         ScenarioError::Parse {
             path: path.to_owned(),
             line,
@@ -71,7 +80,11 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
             source_line,
         }
     })?;
-    validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid { path: path.to_owned(), field, problem })?;
+    validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
+        path: path.to_owned(),
+        field,
+        problem,
+    })?;
     Ok(scenario)
 }
 
@@ -79,7 +92,10 @@ fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), (String, String)> 
     if v.is_finite() && v >= lo && v <= hi {
         Ok(())
     } else {
-        Err((field.to_owned(), format!("must be a number in [{lo}, {hi}], got {v}")))
+        Err((
+            field.to_owned(),
+            format!("must be a number in [{lo}, {hi}], got {v}"),
+        ))
     }
 }
 
@@ -91,9 +107,16 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
     range("control.period_s", c.period_s, 1e-4, 1.0)?;
     range("control.max_time_s", c.max_time_s, c.period_s, 3600.0)?;
     range("control.hold_after_s", c.hold_after_s, 0.0, 60.0)?;
-    range("control.max_target_step_deg", c.max_target_step_deg, 0.01, 90.0)?;
+    range(
+        "control.max_target_step_deg",
+        c.max_target_step_deg,
+        0.01,
+        90.0,
+    )?;
     range("control.drop_distance_mm", c.drop_distance_mm, 0.1, 1000.0)?;
-    s.controller.validate().map_err(|e| (format!("controller.{}", e.field), e.problem))?;
+    s.controller
+        .validate()
+        .map_err(|e| (format!("controller.{}", e.field), e.problem))?;
     s.world.sim_config(s.seed).validate().map_err(|e| {
         let msg = e.to_string();
         match e {
@@ -101,27 +124,44 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
         }
     })?;
     let h = &s.hardware;
-    range("hardware.newtons_per_count", h.newtons_per_count, 1e-9, 10.0)?;
+    range(
+        "hardware.newtons_per_count",
+        h.newtons_per_count,
+        1e-9,
+        10.0,
+    )?;
     if h.threshold_counts > 4095 {
-        return Err(("hardware.threshold_counts".into(), format!("must be at most 4095, got {}", h.threshold_counts)));
+        return Err((
+            "hardware.threshold_counts".into(),
+            format!("must be at most 4095, got {}", h.threshold_counts),
+        ));
     }
     range("hardware.current_limit_a", h.current_limit_a, 0.0, 1.0)?;
     let e = &s.expect;
     if e.stop_reason.is_empty() {
-        return Err(("expect.stop_reason".into(), "must list at least one stop reason".into()));
+        return Err((
+            "expect.stop_reason".into(),
+            "must list at least one stop reason".into(),
+        ));
     }
     for r in &e.stop_reason {
         if !StopReason::NAMES.contains(&r.as_str()) && r != "time_limit" {
             return Err((
                 "expect.stop_reason".into(),
-                format!("unknown stop reason `{r}` (known: {}, time_limit)", StopReason::NAMES.join(", ")),
+                format!(
+                    "unknown stop reason `{r}` (known: {}, time_limit)",
+                    StopReason::NAMES.join(", ")
+                ),
             ));
         }
     }
     if let (Some(lo), Some(hi)) = (e.min_steps, e.max_steps)
         && lo > hi
     {
-        return Err(("expect.min_steps".into(), format!("{lo} is above expect.max_steps {hi}")));
+        return Err((
+            "expect.min_steps".into(),
+            format!("{lo} is above expect.max_steps {hi}"),
+        ));
     }
     if let Some(f) = e.min_qc_drop_fraction {
         range("expect.min_qc_drop_fraction", f, 0.0, 1.0)?;
@@ -130,7 +170,10 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
         let at = format!("events[{i}]");
         match ev.at {
             Trigger::Step(n) if n > 1_000_000 => {
-                return Err((format!("{at}.at.step"), format!("must be at most 1000000, got {n}")));
+                return Err((
+                    format!("{at}.at.step"),
+                    format!("must be at most 1000000, got {n}"),
+                ));
             }
             Trigger::TimeS(t) => range(&format!("{at}.at.time_s"), t, 0.0, c.max_time_s)?,
             Trigger::Step(_) => {}
@@ -142,7 +185,10 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
                     range(&format!("{at}.action.impulse_ns[{j}]"), *v, -10.0, 10.0)?;
                 }
             }
-            Action::Force { force_n, duration_s } => {
+            Action::Force {
+                force_n,
+                duration_s,
+            } => {
                 for (j, v) in force_n.iter().enumerate() {
                     range(&format!("{at}.action.force_n[{j}]"), *v, -100.0, 100.0)?;
                 }
@@ -153,10 +199,14 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
                 if !set_controller_param(&mut p, name, *value) {
                     return Err((
                         format!("{at}.action.name"),
-                        format!("`{name}` cannot be changed by an event (settable: {})", SETTABLE_PARAMS.join(", ")),
+                        format!(
+                            "`{name}` cannot be changed by an event (settable: {})",
+                            SETTABLE_PARAMS.join(", ")
+                        ),
                     ));
                 }
-                p.validate().map_err(|e| (format!("{at}.action.value"), format!("would make {}", e)))?;
+                p.validate()
+                    .map_err(|e| (format!("{at}.action.value"), format!("would make {}", e)))?;
             }
         }
     }
