@@ -90,10 +90,11 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         &hw_json.to_string_lossy(),
     ]);
     let report = emu.shutdown();
-    // Same verdict as the sim run (0 = expectations met, 1 = not met; 3 would be a link fault).
-    assert_eq!(
-        out.status.code(),
-        sim_status,
+    // A verdict, not a link fault (3). The verdict itself may differ from the sim run's: see
+    // the tolerance notes below.
+    let hw_stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        matches!(out.status.code(), Some(0 | 1)),
         "hardware run: {}",
         String::from_utf8_lossy(&out.stderr)
     );
@@ -113,55 +114,72 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
     );
 
     let (sim, hw) = (summary(&sim_json), summary(&hw_json));
-    assert_eq!(
-        hw["stop_reason"], sim["stop_reason"],
-        "sim {} vs hw {}",
-        sim["stop_detail"], hw["stop_detail"]
-    );
     let (qs, qh) = (qc(&sim), qc(&hw));
     assert!(
         !qs.is_empty() && !qh.is_empty(),
         "empty Qc curves: {qs:?} {qh:?}"
     );
-    eprintln!("sim Qc {qs:?}\nhw  Qc {qh:?}");
-    let tol = TOLERANCE_OF_INITIAL_QC * qs[0].abs();
-    assert!(
-        (qh[0] - qs[0]).abs() <= tol,
-        "initial Qc {} vs {} (tol {tol})",
-        qh[0],
-        qs[0]
+    let max_diff = qh
+        .iter()
+        .zip(&qs)
+        .map(|(h, s)| (h - s).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "E2E steps sim {} hw {}; max per-step |dQc| {max_diff:.5} = {:.1}% of Qc0; sim lag {:.3} s; stop sim {} hw {}",
+        qs.len(),
+        qh.len(),
+        100.0 * max_diff / qs[0],
+        report.max_sim_lag_s,
+        sim["stop_detail"],
+        hw["stop_detail"]
     );
-    let (fs, fh) = (qs[qs.len() - 1], qh[qh.len() - 1]);
-    assert!((fh - fs).abs() <= tol, "final Qc {fh} vs {fs} (tol {tol})");
-    // The whole curve, compared at equal fractions of the run.
-    for k in 0..=10 {
-        let at = |q: &[f64]| {
-            let x = k as f64 / 10.0 * (q.len() - 1) as f64;
-            let (i, f) = (x.floor() as usize, x.fract());
-            q[i] + (q[(i + 1).min(q.len() - 1)] - q[i]) * f
-        };
+    eprintln!("hardware run:\n{hw_stdout}");
+    assert_eq!(
+        hw["stop_reason"], sim["stop_reason"],
+        "sim {} vs hw {}",
+        sim["stop_detail"], hw["stop_detail"]
+    );
+    // Step by step on the common prefix: every controller step moves the joints by the same
+    // bounded amount on both backends, so Qc after step k is comparable.
+    let tol = TOLERANCE_OF_INITIAL_QC * qs[0].abs();
+    for (k, (h, s)) in qh.iter().zip(&qs).enumerate() {
         assert!(
-            (at(&qh) - at(&qs)).abs() <= tol,
-            "Qc at {}% of the run: {} vs {} (tol {tol})",
-            k * 10,
-            at(&qh),
-            at(&qs)
+            (h - s).abs() <= tol,
+            "Qc after step {k}: hw {h} vs sim {s} (tol {tol})"
         );
     }
+    // Where the stop fires on the flat tail of the curve is up to noise, but the hardware run
+    // must get most of the way: a stop on the steep part means stale or wrong data.
+    let gain = |q: &[f64]| q[0] - q[q.len() - 1];
+    assert!(
+        gain(&qh) >= MIN_SHARE_OF_SIM_GAIN * gain(&qs),
+        "hw improved Qc by {} only, sim by {}",
+        gain(&qh),
+        gain(&qs)
+    );
 }
 
-/// Allowed Qc difference, as a fraction of the sim run's initial Qc.
+/// Allowed per-step Qc difference, as a fraction of the sim run's initial Qc.
 ///
-/// Why 10 %: the protocol run is not lock-stepped with the physics. The virtual hand steps the
+/// Why 5 %: the protocol run is not lock-stepped with the physics. The virtual hand steps the
 /// same rapier world in wall-clock time, so each 10 ms control tick sees 10 ms +- scheduling
 /// jitter of physics; tactile frames arrive at 30 fps with an arbitrary phase, so a contact
 /// barycenter can be up to one frame (33 ms) older than on the sim backend, and the tactile
 /// noise is drawn at other instants. Angles travel as f32 degrees (1e-5 deg, negligible).
-/// Where the closing fingers first touch the cylinder therefore shifts a little, and Qc
-/// follows it: the first Qc differed by about 1 % in our runs. 10 % of the initial Qc is about
-/// an eighth of the improvement the paper's cylinder run achieves, loose enough for that
-/// jitter and tight enough to catch a wrong axis, unit, sign or stale frame.
-const TOLERANCE_OF_INITIAL_QC: f64 = 0.10;
+/// Where the closing fingers first touch the cylinder therefore shifts a little, and the whole
+/// Qc curve carries that offset: we measured at most about 1.2 % of the initial Qc over 130+
+/// steps. 5 % leaves room for a loaded machine and still catches a wrong axis, unit, sign,
+/// pad or stale frame, each of which moves Qc by far more.
+const TOLERANCE_OF_INITIAL_QC: f64 = 0.05;
+
+/// The hardware run must achieve at least this share of the sim run's Qc improvement.
+///
+/// The stop rule fires at the first worsening of Qc. On the flat tail of the curve (the last
+/// third of the sim run improves Qc by less than 1e-4 per step) tactile noise decides the
+/// step at which that happens, so the two runs end at different steps and, near the
+/// scenario's own 75 % threshold, with different verdicts. That is the controller's noise
+/// sensitivity, not the link's; the share bounds how early a stop may come.
+const MIN_SHARE_OF_SIM_GAIN: f64 = 0.6;
 
 /// `sdh2 run --backend sdh2` against a virtual hand that develops a fault: the run ends
 /// with exit status 3 and a clear message, and the hand's last commands are stop and

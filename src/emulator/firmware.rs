@@ -124,7 +124,7 @@ impl VirtualSdh {
     /// Actual angles as the encoders report them.
     fn reported_actual(&self) -> [f64; NUM_AXES] {
         let e = self.encoder_error_deg;
-        std::array::from_fn(|i| self.actual_deg[i] + if i % 2 == 0 { e } else { -e })
+        std::array::from_fn(|i| self.actual_deg[i] + if i.is_multiple_of(2) { e } else { -e })
     }
 
     fn axis_states(&self) -> [f32; BINARY_VALUES] {

@@ -125,7 +125,8 @@ impl DsaLink {
     /// Discard input until quiet for `quiet`.
     fn flush(&mut self, quiet: Duration) -> Result<(), LinkError> {
         let mut buf = [0u8; 1024];
-        while self.transport.read_timeout(&mut buf, quiet)? > 0 {}
+        let deadline = Instant::now() + Duration::from_secs(1);
+        while self.transport.read_timeout(&mut buf, quiet)? > 0 && Instant::now() < deadline {}
         self.parser.clear();
         Ok(())
     }
@@ -222,7 +223,8 @@ impl DsaLink {
     /// Read everything already received (without waiting) and keep the newest frame.
     pub fn poll(&mut self) -> Result<(), LinkError> {
         let mut buf = [0u8; 4096];
-        loop {
+        // Bounded: a flood of input cannot keep the control loop here.
+        for _ in 0..64 {
             let n = self
                 .transport
                 .read_timeout(&mut buf, Duration::from_micros(200))?;
@@ -240,6 +242,7 @@ impl DsaLink {
                 return Ok(());
             }
         }
+        Ok(())
     }
 
     /// The newest frame, draining older ones. Fails when no frame arrived within the timeout

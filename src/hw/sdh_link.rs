@@ -12,6 +12,8 @@ use std::time::{Duration, Instant};
 pub const ATTEMPTS: usize = 3;
 /// How long the input is drained to re-sync after an error.
 const RESYNC: Duration = Duration::from_millis(100);
+/// Longest a drain lasts, however much input keeps coming (the library drains 0.5 s).
+const MAX_DRAIN: Duration = Duration::from_millis(500);
 /// Bytes drained at most on connect (boot banners).
 const CONNECT_DRAIN_BYTES: usize = 1024;
 
@@ -114,7 +116,9 @@ impl SdhLink {
         self.lines.clear();
         let mut buf = [0u8; 256];
         let mut total = 0;
-        while total < max_bytes {
+        // A device that never goes quiet cannot hold us here: the drain is bounded in time.
+        let deadline = Instant::now() + MAX_DRAIN;
+        while total < max_bytes && Instant::now() < deadline {
             let n = self.transport.read_timeout(&mut buf, quiet)?;
             if n == 0 {
                 break;
