@@ -33,3 +33,15 @@ pub mod transport;
 pub use backend::Sdh2Hand;
 pub use link_error::LinkError;
 pub use options::{Connection, HardwareArgs, HardwareArgsError, HardwareConfig, Sdh2Settings};
+
+/// Byte vectors of the fact sheet, written as hex with any separators.
+#[cfg(test)]
+mod test_hex {
+    pub fn hex(s: &str) -> Vec<u8> {
+        let s: String = s.chars().filter(|c| c.is_ascii_hexdigit()).collect();
+        (0..s.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap_or(0))
+            .collect()
+    }
+}

@@ -313,14 +313,7 @@ pub fn decode_response(bytes: &[u8], crc: bool) -> Result<BinaryResponse, SdhBin
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn hex(s: &str) -> Vec<u8> {
-        let s: String = s.chars().filter(|c| c.is_ascii_hexdigit()).collect();
-        (0..s.len())
-            .step_by(2)
-            .map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap_or(0))
-            .collect()
-    }
+    use crate::hw::test_hex::hex;
 
     #[test]
     fn pos_getter_golden_vectors() {
