@@ -17,9 +17,15 @@ const VIRIDIS: [[f64; 3]; 5] = [
     [253.0, 231.0, 37.0],
 ];
 
-/// Colour of a 12-bit cell value (0 dark violet .. 4095 yellow), opaque RGBA.
-pub fn cell_rgba(value: u16) -> [u8; 4] {
-    let t = f64::from(value.min(MAX_VALUE)) / f64::from(MAX_VALUE) * 4.0;
+/// Smallest display full scale, in counts: frames that hold only noise or light touches stay
+/// dark instead of being stretched to full colour.
+pub const MIN_DISPLAY_FULL_SCALE: u16 = 100;
+
+/// Colour of a cell value on a scale where 0 is dark violet and `full_scale` (or more) is
+/// yellow, opaque RGBA.
+pub fn cell_rgba(value: u16, full_scale: u16) -> [u8; 4] {
+    let full = f64::from(full_scale.max(1));
+    let t = (f64::from(value) / full).min(1.0) * 4.0;
     // t is in [0, 4]; the cast truncates toward zero on purpose.
     let i = (t.floor() as usize).min(3);
     let f = t - i as f64;
@@ -27,15 +33,29 @@ pub fn cell_rgba(value: u16) -> [u8; 4] {
     [c(0), c(1), c(2), 255]
 }
 
+/// The display full scale for a set of matrices of one frame: their largest active cell,
+/// at least [`MIN_DISPLAY_FULL_SCALE`], at most the sensor's 12-bit maximum. A grasp spreads
+/// a few newtons over many texels at a few percent of the 12-bit range each, which on a fixed
+/// 0..4095 scale is an all-dark image; the raw values are recorded beside the image.
+pub fn display_full_scale(frame: &TactileFrame, layouts: &[MatrixLayout]) -> u16 {
+    layouts
+        .iter()
+        .flat_map(|l| tactile_counts(frame, l))
+        .max()
+        .unwrap_or(0)
+        .clamp(MIN_DISPLAY_FULL_SCALE, MAX_VALUE)
+}
+
 /// One tactile matrix as an RGBA image, `CELLS_X` wide and `cells_y` high, row 0 (the tip end)
-/// on top. Cells outside the factory mask are fully transparent.
-pub fn tactile_rgba(frame: &TactileFrame, layout: &MatrixLayout) -> Vec<u8> {
+/// on top, coloured on `full_scale` (see [`cell_rgba`]). Cells outside the factory mask are
+/// fully transparent.
+pub fn tactile_rgba(frame: &TactileFrame, layout: &MatrixLayout, full_scale: u16) -> Vec<u8> {
     let cells = frame.matrix(layout);
     let mut out = Vec::with_capacity(4 * cells.len());
     for (i, &v) in cells.iter().enumerate() {
         let (row, col) = (i / CELLS_X, i % CELLS_X);
         if layout.is_active(row, col) {
-            out.extend_from_slice(&cell_rgba(v));
+            out.extend_from_slice(&cell_rgba(v, full_scale));
         } else {
             out.extend_from_slice(&[0, 0, 0, 0]);
         }
@@ -144,13 +164,40 @@ mod tests {
             cells: [MAX_VALUE; CELLS_PER_FRAME],
         };
         let layout = MatrixLayout::of(1).unwrap();
-        let rgba = tactile_rgba(&frame, &layout);
+        let rgba = tactile_rgba(&frame, &layout, MAX_VALUE);
         assert_eq!(rgba.len(), 4 * 6 * 13);
         // Row 0, column 0 is masked; row 0, column 1 is active and saturated (yellow).
         assert_eq!(rgba[3], 0);
         assert_eq!(&rgba[4..8], &[253, 231, 37, 255]);
         let counts = tactile_counts(&frame, &layout);
         assert_eq!(counts.iter().filter(|&&c| c > 0).count(), 68);
+    }
+
+    #[test]
+    fn display_scale_follows_the_strongest_cell_within_bounds() {
+        let layout = MatrixLayout::of(1).unwrap();
+        let mut frame = TactileFrame {
+            timestamp_ms: 0,
+            cells: [0; CELLS_PER_FRAME],
+        };
+        // Noise only: the floor keeps the image dark.
+        assert_eq!(
+            display_full_scale(&frame, &[layout]),
+            MIN_DISPLAY_FULL_SCALE
+        );
+        // 10 / 100 -> t = 0.4 of the first viridis segment: 68 - 0.4 * 9, 1 + 0.4 * 81, 84 + 0.4 * 55.
+        assert_eq!(cell_rgba(10, MIN_DISPLAY_FULL_SCALE), [64, 33, 106, 255]);
+        // A light grasp: its peak cell is drawn yellow, half of it mid-map (t = 0.5 -> teal).
+        // Row 0, column 1 is active (see above).
+        frame.matrix_mut(&layout)[1] = 240;
+        let full = display_full_scale(&frame, &[layout]);
+        assert_eq!(full, 240);
+        assert_eq!(cell_rgba(240, full), [253, 231, 37, 255]);
+        assert_eq!(cell_rgba(120, full), [33, 145, 140, 255]);
+        // Above the scale saturates; the scale never exceeds the 12-bit range.
+        assert_eq!(cell_rgba(4095, 240), [253, 231, 37, 255]);
+        frame.matrix_mut(&layout)[1] = u16::MAX;
+        assert_eq!(display_full_scale(&frame, &[layout]), MAX_VALUE);
     }
 
     #[test]

@@ -15,7 +15,10 @@ mod tick;
 
 pub use args::{DEFAULT_CONNECT_URL, RerunArgs, RerunSink};
 pub use blueprint::blueprint;
-pub use draw::{cell_rgba, friction_cone_strips, tactile_counts, tactile_rgba};
+pub use draw::{
+    MIN_DISPLAY_FULL_SCALE, cell_rgba, display_full_scale, friction_cone_strips, tactile_counts,
+    tactile_rgba,
+};
 pub use error::RecordError;
 pub use hand_model::{HandModel, LinkVisual, ModelError, VisualShape, WORLD_FROM_PALM_M};
 pub use recorder::{

@@ -1,6 +1,6 @@
 //! [`Recorder::log_tick`]: the per-tick scene and physics time series on `sim_time`.
 
-use super::draw::{friction_cone_strips, tactile_counts, tactile_rgba};
+use super::draw::{display_full_scale, friction_cone_strips, tactile_counts, tactile_rgba};
 use super::error::RecordError;
 use super::paths;
 use super::recorder::{Recorder, SIM_TIME_TIMELINE};
@@ -219,15 +219,21 @@ impl Recorder {
     }
 
     fn log_tactile(&self, tick: &TickSample<'_>) -> Result<(), RecordError> {
-        for finger in Finger::BOTH {
-            let i = finger.index();
-            let Some(layout) = MatrixLayout::of(finger.matrix(PadPart::Distal)) else {
-                continue;
-            };
+        let layouts: Vec<(usize, MatrixLayout)> = Finger::BOTH
+            .iter()
+            .filter_map(|f| Some((f.index(), MatrixLayout::of(f.matrix(PadPart::Distal))?)))
+            .collect();
+        // Both pads on one scale, so that their images compare.
+        let pads: Vec<MatrixLayout> = layouts.iter().map(|(_, l)| *l).collect();
+        let full_scale = display_full_scale(tick.frame, &pads);
+        for (i, layout) in layouts {
             let resolution = [CELLS_X as u32, layout.cells_y as u32];
             self.log(
                 paths::TACTILE[i],
-                &rerun::Image::from_rgba32(tactile_rgba(tick.frame, &layout), resolution),
+                &rerun::Image::from_rgba32(
+                    tactile_rgba(tick.frame, &layout, full_scale),
+                    resolution,
+                ),
             )?;
             let shape = vec![layout.cells_y as u64, CELLS_X as u64];
             let counts = tactile_counts(tick.frame, &layout);
