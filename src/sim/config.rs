@@ -185,6 +185,11 @@ pub struct PhysicsOptions {
     /// Angular velocity damping of the object, 1/s (0 = none). Point contacts have no twist
     /// friction in rapier; a little damping keeps a pinched object from spinning freely.
     pub object_angular_damping_per_s: f64,
+    /// Soft-finger contact: each pad that presses the object with normal force N resists the
+    /// object's spin about the pad's contact normal with a torque of up to mu * N * r, r this
+    /// radius, mm (0 = rapier's point contacts only, which have no twist friction between a
+    /// multibody finger and the object). For a pressure patch of radius a, r = 2a/3.
+    pub twist_friction_radius_mm: f64,
 }
 
 impl Default for PhysicsOptions {
@@ -215,6 +220,7 @@ impl Default for PhysicsOptions {
             object_release_force_n: 0.5,
             allowed_penetration_mm: 0.1,
             object_angular_damping_per_s: 0.5,
+            twist_friction_radius_mm: 0.0,
         }
     }
 }
@@ -259,6 +265,13 @@ impl PhysicsOptions {
             0.0,
             1e3,
             "must be finite and within 0..1000",
+        )?;
+        check_range(
+            "physics.twist_friction_radius_mm",
+            self.twist_friction_radius_mm,
+            0.0,
+            20.0,
+            "must be finite and within 0..20 mm",
         )
     }
 }

@@ -192,6 +192,11 @@ impl SimHand {
             }
             self.force_until_step = None;
         }
+        self.world.apply_twist_friction(
+            &self.contacts,
+            self.config.object.friction,
+            self.config.physics.twist_friction_radius_mm,
+        );
         self.world.pw.step();
         self.steps += 1;
         self.world

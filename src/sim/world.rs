@@ -538,6 +538,41 @@ impl World {
         }
     }
 
+    /// Soft-finger twist friction on the object, from the last step's pad contacts: per pad,
+    /// an angular impulse about the pad's force-weighted contact normal that stops the
+    /// object's spin about it, bounded by `mu * N * radius * dt`. The fingers' own spin
+    /// about their pad normals is taken as zero (their joint axes lie in the pad planes).
+    pub fn apply_twist_friction(&mut self, contacts: &[RawContact], mu: f64, radius_mm: f64) {
+        if radius_mm <= 0.0 || mu <= 0.0 {
+            return;
+        }
+        let dt = f64::from(self.pw.integration_parameters.dt);
+        let Some(body) = self.pw.bodies.get_mut(self.object_body) else {
+            return;
+        };
+        if !body.is_dynamic() {
+            return;
+        }
+        for pad in 0..self.pads.len() {
+            let (mut weighted, mut force_n) = (Vector::ZERO, 0.0);
+            for c in contacts.iter().filter(|c| c.pad == pad) {
+                weighted += c.normal * c.force_n as f32;
+                force_n += c.force_n;
+            }
+            let n = weighted.normalize_or_zero();
+            if force_n <= 0.0 || n == Vector::ZERO {
+                continue;
+            }
+            let inv_inertia = n.dot(body.mass_properties().effective_world_inv_inertia * n);
+            if inv_inertia <= 0.0 {
+                continue;
+            }
+            let stop = body.angvel().dot(n) / inv_inertia;
+            let limit = (mu * force_n * radius_mm * 1e-3 * dt) as f32;
+            body.apply_torque_impulse(-n * stop.clamp(-limit, limit), false);
+        }
+    }
+
     /// Pose of a model link in the world frame (mm).
     pub fn link_pose_mm(&self, link: usize) -> Option<Isometry3<f64>> {
         let lb = self.links.get(link)?;
