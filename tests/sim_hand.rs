@@ -463,3 +463,56 @@ fn disturbances_push_the_held_object() {
         .is_err()
     );
 }
+
+/// Rotation angle between two orientations (x, y, z, w), rad.
+fn angle_between(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+    2.0 * dot.abs().min(1.0).acos()
+}
+
+/// Spin a pinched cylinder about the grasp axis (x0) at 5 rad/s; returns how far it turns in
+/// the next 0.3 s, rad.
+fn turn_after_spin(twist_radius_mm: f64) -> f64 {
+    let mut c = object_config(ObjectShape::Cylinder {
+        radius_mm: 20.0,
+        length_mm: 60.0,
+    });
+    c.physics.twist_friction_radius_mm = twist_radius_mm;
+    let mut hand = ok(SimHand::new(&c));
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(1.0));
+    assert!(hand.object_released());
+    let before = hand.object_pose().orientation_xyzw;
+    ok(hand.spin_object([5.0, 0.0, 0.0]));
+    ok(hand.advance(0.3));
+    let turn = angle_between(before, hand.object_pose().orientation_xyzw);
+    eprintln!(
+        "twist radius {twist_radius_mm} mm: turned {:.1} deg",
+        turn.to_degrees()
+    );
+    turn
+}
+
+#[test]
+fn twist_friction_stops_a_spin_about_the_grasp_axis() {
+    // Soft-finger bound mu * N * r per pad. With mu 0.7, about 2 N per pad and r = 3 mm, the
+    // two pads brake with up to 8.4 mN*m; the 50 g, r 20 mm, 60 mm cylinder has
+    // I_x = m (3 r^2 + L^2) / 12 = 2.0e-5 kg m^2, so 5 rad/s stops within about 12 ms,
+    // after about 1.7 deg at most (the solver's line contacts brake too). Allow 6 deg for the
+    // force varying during the spin.
+    let with = turn_after_spin(3.0);
+    assert!(with.to_degrees() < 6.0, "turned {} deg", with.to_degrees());
+    // The solver's contacts alone let it turn further (measured: 1.2 deg vs 0.1 deg).
+    let without = turn_after_spin(0.0);
+    assert!(without > 2.0 * with, "without {without} vs with {with} rad");
+}
+
+#[test]
+fn spinning_a_fixture_or_by_nan_is_an_error() {
+    let mut hand = ok(SimHand::new(&SimConfig::default()));
+    assert!(hand.spin_object([1.0, 0.0, 0.0]).is_err());
+    ok(hand.command_targets(&JointVector::from_deg(CLOSE_DEG)));
+    ok(hand.advance(1.0));
+    assert!(hand.spin_object([f64::NAN, 0.0, 0.0]).is_err());
+    assert!(hand.spin_object([0.0, 0.0, 1.0]).is_ok());
+}

@@ -40,6 +40,12 @@ pub enum SimError {
     /// A pose that is not finite.
     #[error("a fixture pose must be finite")]
     NonFinitePose,
+    /// The object is still a fixture: it cannot be spun.
+    #[error("the object is still a fixture; it can only be spun once released")]
+    ObjectNotReleased,
+    /// An angular velocity that is not finite.
+    #[error("an angular velocity must be finite")]
+    NonFiniteVelocity,
     /// A body left the finite numbers (the physics blew up).
     #[error("the simulation diverged at t = {time_s} s: {what} is not finite")]
     Diverged {
@@ -384,6 +390,26 @@ impl SimHand {
         );
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
             b.set_next_kinematic_position(super::world::to_pose(&pose));
+        }
+        Ok(())
+    }
+
+    /// Set the object's angular velocity (rad/s, paper world frame) once it is dynamic: a
+    /// spin for experiments on how a grasp resists it.
+    pub fn spin_object(&mut self, angvel_rad_s: [f64; 3]) -> Result<(), SimError> {
+        if !self.released {
+            return Err(SimError::ObjectNotReleased);
+        }
+        if angvel_rad_s.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::NonFiniteVelocity);
+        }
+        let w = Vector::new(
+            angvel_rad_s[0] as f32,
+            angvel_rad_s[1] as f32,
+            angvel_rad_s[2] as f32,
+        );
+        if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
+            b.set_angvel(w, true);
         }
         Ok(())
     }
