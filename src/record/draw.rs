@@ -33,14 +33,14 @@ pub fn cell_rgba(value: u16, full_scale: u16) -> [u8; 4] {
     [c(0), c(1), c(2), 255]
 }
 
-/// The display full scale for a set of matrices of one frame: their largest active cell,
-/// at least [`MIN_DISPLAY_FULL_SCALE`], at most the sensor's 12-bit maximum. A grasp spreads
-/// a few newtons over many texels at a few percent of the 12-bit range each, which on a fixed
-/// 0..4095 scale is an all-dark image; the raw values are recorded beside the image.
-pub fn display_full_scale(frame: &TactileFrame, layouts: &[MatrixLayout]) -> u16 {
-    layouts
-        .iter()
-        .flat_map(|l| tactile_counts(frame, l))
+/// The display full scale for the active cells of one frame's matrices (as
+/// [`tactile_counts`] gives them): their largest value, at least [`MIN_DISPLAY_FULL_SCALE`],
+/// at most the sensor's 12-bit maximum. A grasp spreads a few newtons over many texels at a
+/// few percent of the 12-bit range each, which on a fixed 0..4095 scale is an all-dark image;
+/// the raw values are recorded beside the image.
+pub fn display_full_scale(counts: impl IntoIterator<Item = u16>) -> u16 {
+    counts
+        .into_iter()
         .max()
         .unwrap_or(0)
         .clamp(MIN_DISPLAY_FULL_SCALE, MAX_VALUE)
@@ -182,7 +182,7 @@ mod tests {
         };
         // Noise only: the floor keeps the image dark.
         assert_eq!(
-            display_full_scale(&frame, &[layout]),
+            display_full_scale(tactile_counts(&frame, &layout)),
             MIN_DISPLAY_FULL_SCALE
         );
         // 10 / 100 -> t = 0.4 of the first viridis segment: 68 - 0.4 * 9, 1 + 0.4 * 81, 84 + 0.4 * 55.
@@ -190,14 +190,17 @@ mod tests {
         // A light grasp: its peak cell is drawn yellow, half of it mid-map (t = 0.5 -> teal).
         // Row 0, column 1 is active (see above).
         frame.matrix_mut(&layout)[1] = 240;
-        let full = display_full_scale(&frame, &[layout]);
+        let full = display_full_scale(tactile_counts(&frame, &layout));
         assert_eq!(full, 240);
         assert_eq!(cell_rgba(240, full), [253, 231, 37, 255]);
         assert_eq!(cell_rgba(120, full), [33, 145, 140, 255]);
         // Above the scale saturates; the scale never exceeds the 12-bit range.
         assert_eq!(cell_rgba(4095, 240), [253, 231, 37, 255]);
         frame.matrix_mut(&layout)[1] = u16::MAX;
-        assert_eq!(display_full_scale(&frame, &[layout]), MAX_VALUE);
+        assert_eq!(
+            display_full_scale(tactile_counts(&frame, &layout)),
+            MAX_VALUE
+        );
     }
 
     #[test]

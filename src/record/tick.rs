@@ -219,14 +219,17 @@ impl Recorder {
     }
 
     fn log_tactile(&self, tick: &TickSample<'_>) -> Result<(), RecordError> {
-        let layouts: Vec<(usize, MatrixLayout)> = Finger::BOTH
+        // Each fingertip pad's raw counts, read once for the scale, the image and the tensor.
+        let pads: Vec<(usize, MatrixLayout, Vec<u16>)> = Finger::BOTH
             .iter()
-            .filter_map(|f| Some((f.index(), MatrixLayout::of(f.matrix(PadPart::Distal))?)))
+            .filter_map(|f| {
+                let layout = MatrixLayout::of(f.matrix(PadPart::Distal))?;
+                Some((f.index(), layout, tactile_counts(tick.frame, &layout)))
+            })
             .collect();
         // Both pads on one scale, so that their images compare.
-        let pads: Vec<MatrixLayout> = layouts.iter().map(|(_, l)| *l).collect();
-        let full_scale = display_full_scale(tick.frame, &pads);
-        for (i, layout) in layouts {
+        let full_scale = display_full_scale(pads.iter().flat_map(|(_, _, c)| c.iter().copied()));
+        for (i, layout, counts) in pads {
             let resolution = [CELLS_X as u32, layout.cells_y as u32];
             self.log(
                 paths::TACTILE[i],
@@ -236,7 +239,6 @@ impl Recorder {
                 ),
             )?;
             let shape = vec![layout.cells_y as u64, CELLS_X as u64];
-            let counts = tactile_counts(tick.frame, &layout);
             let data = rerun::TensorData::new(shape, rerun::TensorBuffer::U16(counts.into()));
             self.log(
                 paths::TACTILE_COUNTS[i],

@@ -403,13 +403,8 @@ impl SimHand {
         if angvel_rad_s.iter().any(|v| !v.is_finite()) {
             return Err(SimError::NonFiniteVelocity);
         }
-        let w = Vector::new(
-            angvel_rad_s[0] as f32,
-            angvel_rad_s[1] as f32,
-            angvel_rad_s[2] as f32,
-        );
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
-            b.set_angvel(w, true);
+            b.set_angvel(super::world::vector(angvel_rad_s), true);
         }
         Ok(())
     }
@@ -600,7 +595,7 @@ impl HandBackend for SimHand {
         if !self.released {
             self.release_object();
         }
-        let vec = Vector::new(v[0] as f32, v[1] as f32, v[2] as f32);
+        let vec = super::world::vector(v);
         let body = self
             .world
             .pw

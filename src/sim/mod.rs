@@ -12,7 +12,8 @@
 //!   the URDF. Fingertip collision hull = the paper's sensor surface (16 mm flat + 60 mm arc,
 //!   vertices every 0.5 deg, `assets/sdh2_fingertip.stl`). Sleeping off, contact recycling
 //!   off, Coulomb friction, plus soft-finger twist friction (`twist_friction_radius_mm`)
-//!   about each pad's contact normal, which rapier's multibody contacts lack. The thumb starts folded back (-90 deg), clear of the object.
+//!   about each pad's contact normal, which rapier's multibody contacts lack. The thumb
+//!   starts folded back (-90 deg), clear of the object.
 //! - Object: cylinder (exact), ellipsoid and two-curvature body (convex hulls, `facet_deg`),
 //!   sphere, box. It is a fixture until both opposed fingers press it with
 //!   `physics.object_release_force_n`, then dynamic for good.

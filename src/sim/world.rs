@@ -66,6 +66,11 @@ pub(crate) fn mm(v: Vector) -> [f64; 3] {
     ]
 }
 
+/// A vector in rapier's f32 (no unit change).
+pub(crate) fn vector(v: [f64; 3]) -> Vector {
+    Vector::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
 fn vec_m(p_mm: [f64; 3]) -> Vector {
     Vector::new(
         (p_mm[0] / 1000.0) as f32,
@@ -178,7 +183,7 @@ impl World {
         ip.normalized_allowed_linear_error =
             (p.allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M;
         let g = config.gravity_m_s2;
-        pw.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+        pw.gravity = vector(g);
 
         let world_from_palm = Isometry3::translation(
             WORLD_FROM_PALM_MM[0],
@@ -543,7 +548,8 @@ impl World {
     /// object's spin about it, bounded by `mu * N * radius * dt`. The fingers' own spin
     /// about their pad normals is taken as zero (their joint axes lie in the pad planes).
     pub fn apply_twist_friction(&mut self, contacts: &[RawContact], mu: f64, radius_mm: f64) {
-        if radius_mm <= 0.0 || mu <= 0.0 {
+        // Nothing touches: leave the body alone (get_mut marks it modified for the pipeline).
+        if radius_mm <= 0.0 || mu <= 0.0 || contacts.is_empty() {
             return;
         }
         let dt = f64::from(self.pw.integration_parameters.dt);
