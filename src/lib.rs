@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod backend;
+pub mod campaign;
 pub mod cli;
 pub mod controller;
 pub mod emulator;

@@ -6,19 +6,35 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// A flag that Ctrl-C sets (the run or campaign then winds down and keeps what it has).
+fn ctrl_c_flag(command: &str) -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&cancel);
+    if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
+        eprintln!("{command}: warning: cannot install the Ctrl-C handler: {e}");
+    }
+    cancel
+}
+
 fn main() -> ExitCode {
     let args = Cli::parse();
     match args.command {
         Command::Run(r) => {
-            let cancel = Arc::new(AtomicBool::new(false));
-            let flag = Arc::clone(&cancel);
-            if let Err(e) = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed)) {
-                eprintln!("sdh2 run: warning: cannot install the Ctrl-C handler: {e}");
-            }
+            let cancel = ctrl_c_flag("sdh2 run");
             match cli::run::execute(&r, cancel) {
                 Ok(code) => ExitCode::from(code),
                 Err(e) => {
                     eprintln!("sdh2 run: {e}");
+                    ExitCode::from(e.exit_code())
+                }
+            }
+        }
+        Command::Sweep(w) => {
+            let cancel = ctrl_c_flag("sdh2 sweep");
+            match cli::sweep::execute(&w, cancel) {
+                Ok(code) => ExitCode::from(code),
+                Err(e) => {
+                    eprintln!("sdh2 sweep: {e}");
                     ExitCode::from(e.exit_code())
                 }
             }

@@ -1,9 +1,11 @@
 //! The `sdh2` command line: argument types and one module per subcommand.
 
+pub mod backends;
 pub mod check;
 pub mod kin;
 pub mod recording;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +32,8 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario headless and judge it against its expected outcome.
     Run(Box<run::RunArgs>),
+    /// Run a campaign: one scenario over randomized conditions, with a success-rate report.
+    Sweep(Box<sweep::SweepArgs>),
     /// Validate scenario files without running them.
     Check(check::CheckArgs),
     /// Finger kinematics of the paper, for calibrating a real hand.

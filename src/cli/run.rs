@@ -2,13 +2,11 @@
 
 use super::recording::{self, RecordingObserver};
 use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
-use crate::backend::{BackendKind, HandBackend, SafeHand, SafetyLimits};
-use crate::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use crate::backend::BackendKind;
+use crate::hw::HardwareArgs;
 use crate::record::Recorder;
 use crate::runner::{ProgressObserver, RunSummary, run};
 use crate::scenario::Scenario;
-use crate::sim::SimHand;
-use crate::tactile::ContactExtraction;
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -71,7 +69,6 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         Scenario::load(&args.scenario).map_err(|e| RunCommandError::BadInput(e.to_string()))?;
     let seed = args.seed.unwrap_or(scenario.seed);
     let kind = args.backend.unwrap_or(scenario.backend);
-    let safety = SafetyLimits::sdh2(scenario.control.max_target_step_deg);
     // Validate everything that can be bad input before touching a backend.
     let hw_config = match kind {
         BackendKind::Sdh2 => Some(
@@ -95,35 +92,9 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         r.log_setup(&recording::scene(&scenario))
             .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
     }
-    let (mut backend, extraction): (Box<dyn HandBackend>, ContactExtraction) = match hw_config {
-        None => {
-            let config = scenario.world.sim_config(seed);
-            let hand = SimHand::new(&config)
-                .map_err(|e| RunCommandError::Backend(format!("simulator: {e}")))?;
-            let t = &config.tactile;
-            let extraction = ContactExtraction {
-                threshold: t.threshold_counts,
-                newtons_per_count: t.newtons_per_count,
-                min_cells: 1,
-            };
-            (Box::new(SafeHand::new(hand, safety)), extraction)
-        }
-        Some(cfg) => {
-            let h = &scenario.hardware;
-            let settings = Sdh2Settings {
-                move_current_a: h.current_limit_a,
-                ..Sdh2Settings::default()
-            };
-            let hand = Sdh2Hand::connect_config(&cfg, &settings)
-                .map_err(|e| RunCommandError::Backend(format!("sdh2: {e}")))?;
-            let extraction = ContactExtraction {
-                threshold: h.threshold_counts,
-                newtons_per_count: h.newtons_per_count,
-                min_cells: 1,
-            };
-            (Box::new(SafeHand::new(hand, safety)), extraction)
-        }
-    };
+    let (mut backend, extraction) =
+        super::backends::open_backend(&scenario, seed, hw_config.as_ref())
+            .map_err(RunCommandError::Backend)?;
     let mut progress =
         ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
     let (outcome, record_error) = match recorder.as_mut() {

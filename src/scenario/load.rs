@@ -43,10 +43,25 @@ pub enum ScenarioError {
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    let before = text.get(..offset.min(text.len())).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)
+}
+
+/// Where byte `offset` of `text` is: 1-based line and column, and that line trimmed (at most
+/// 120 characters), for error messages that show the offending line.
+pub(crate) fn locate(text: &str, offset: usize) -> (usize, usize, String) {
+    let (line, column) = line_col(text, offset);
+    let source_line: String = text
+        .lines()
+        .nth(line - 1)
+        .unwrap_or("")
+        .trim()
+        .chars()
+        .take(120)
+        .collect();
+    (line, column, source_line)
 }
 
 impl Scenario {
@@ -63,15 +78,7 @@ impl Scenario {
 /// Parse and validate scenario text; `path` is used in error messages.
 pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario = toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        let source_line: String = text
-            .lines()
-            .nth(line - 1)
-            .unwrap_or("")
-            .trim()
-            .chars()
-            .take(120)
-            .collect();
+        let (line, column, source_line) = locate(text, e.span().map_or(0, |s| s.start));
         ScenarioError::Parse {
             path: path.to_owned(),
             line,
@@ -80,6 +87,25 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
             source_line,
         }
     })?;
+    validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
+        path: path.to_owned(),
+        field,
+        problem,
+    })?;
+    Ok(scenario)
+}
+
+/// Build and validate a scenario from an already parsed TOML table (a campaign's sampled
+/// variant of a scenario file); `path` is the file the table came from, for messages.
+pub fn scenario_from_table(table: toml::Table, path: &Path) -> Result<Scenario, ScenarioError> {
+    let scenario: Scenario =
+        toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ScenarioError::Invalid {
+                path: path.to_owned(),
+                field: "(structure)".to_owned(),
+                problem: e.message().trim().to_owned(),
+            })?;
     validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
         path: path.to_owned(),
         field,

@@ -5,7 +5,8 @@ mod load;
 mod schema;
 
 pub use expect::{ExpectationCheck, check_expectation};
-pub use load::{ScenarioError, parse_scenario};
+pub(crate) use load::locate;
+pub use load::{ScenarioError, parse_scenario, scenario_from_table};
 pub use schema::{
     Action, ControlOptions, Expectation, HardwareCalibration, SETTABLE_PARAMS, Scenario,
     ScriptedEvent, Trigger, WorldSpec, set_controller_param,
