@@ -329,6 +329,9 @@ fn rows_are_the_same_whatever_the_jobs_and_shards() {
     let whole = rows_without_wall(&d.join("j1"));
     assert_eq!(whole.len(), 7, "{whole:?}");
     assert_eq!(whole, rows_without_wall(&d.join("j2")));
+    // `--runs 3` previews the first three rows of the same campaign.
+    sweep_into(&p, &d.join("r3"), &["--runs", "3"]);
+    assert_eq!(&whole[..4], &rows_without_wall(&d.join("r3"))[..]);
     let s0 = rows_without_wall(&d.join("s0"));
     assert_eq!(s0.len(), 4);
     assert!(

@@ -44,6 +44,10 @@ pub struct SweepArgs {
     /// Run only the rows with run % N == I (one shard of an array job), written as I/N.
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     pub shard: Option<Shard>,
+    /// Plan this many runs instead of the file's `runs` (run i draws the same conditions
+    /// whatever the count, so `--runs 20` previews the first 20 rows of the full campaign).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    pub runs: Option<u64>,
     /// Skip the runs already in DIR/runs.csv and carry out the rest.
     #[arg(long)]
     pub resume: bool,
@@ -223,7 +227,10 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
     let (Some(campaign_path), Some(dir)) = (&args.campaign, &args.out) else {
         return Err(bad("sdh2 sweep needs CAMPAIGN.toml and --out DIR"));
     };
-    let campaign = Campaign::load(campaign_path).map_err(bad)?;
+    let mut campaign = Campaign::load(campaign_path).map_err(bad)?;
+    if let Some(n) = args.runs {
+        campaign.runs = n;
+    }
     let base = crate::campaign::base_scenario(&campaign).map_err(bad)?;
     let factory: Box<dyn BackendFactory> = match args.backend {
         BackendKind::Sim => Box::new(SimFactory),

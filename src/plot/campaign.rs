@@ -5,6 +5,7 @@
 use super::figures::PlotError;
 use crate::campaign::{RunRow, RunStatus, wilson_interval};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -40,13 +41,17 @@ pub fn success_file(path: &str) -> String {
 /// Number of bins for a numeric parameter with many distinct values.
 const BINS: usize = 8;
 
-fn short(x: f64) -> String {
-    let s = format!("{x:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" {
-        "0".to_owned()
+/// `x` with enough decimals to tell bins of width `w` apart.
+fn short(x: f64, w: f64) -> String {
+    let decimals = (2.0 - w.abs().max(1e-9).log10().floor()).clamp(0.0, 4.0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_owned()
     } else {
-        s.to_owned()
+        s
     }
 }
 
@@ -63,7 +68,7 @@ fn groups(points: &[(String, bool)]) -> Vec<(String, Vec<bool>)> {
             let mut out: Vec<(String, Vec<bool>)> = (0..BINS)
                 .map(|b| {
                     let a = lo + w * b as f64;
-                    (format!("{}..{}", short(a), short(a + w)), Vec::new())
+                    (format!("{}..{}", short(a, w), short(a + w, w)), Vec::new())
                 })
                 .collect();
             for (x, (_, met)) in xs.iter().zip(points) {
@@ -186,7 +191,8 @@ fn render(
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let n = bars.len().max(1) as u32;
+    // Segments 0..=hi: one per bar (the segmented axis has one more than its range's end).
+    let hi = (bars.len() as u32).saturating_sub(1).max(1);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE_PX).into_drawing_area();
@@ -196,7 +202,7 @@ fn render(
             .margin(12)
             .x_label_area_size(50)
             .y_label_area_size(60)
-            .build_cartesian_2d((0u32..n).into_segmented(), 0.0..y_max)
+            .build_cartesian_2d((0u32..hi).into_segmented(), 0.0..y_max)
             .map_err(|e| draw_err(&e))?;
         let label_of = |v: &SegmentValue<u32>| match v {
             SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => bars
@@ -246,7 +252,10 @@ fn render(
                 .draw_series(std::iter::once(Text::new(
                     bar.note.clone(),
                     (SegmentValue::CenterOf(i), (top + 0.02 * y_max).min(y_max)),
-                    ("sans-serif", 13).into_font().color(&GREY),
+                    ("sans-serif", 13)
+                        .into_font()
+                        .color(&GREY)
+                        .pos(Pos::new(HPos::Center, VPos::Bottom)),
                 )))
                 .map_err(|e| draw_err(&e))?;
         }
