@@ -3,12 +3,13 @@
 //! physics step, plus the default 30 frames/s for comparison. Run with
 //! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
 //! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
-//! simulated s.
+//! simulated s. Also the MuJoCo anchor scene ([`Pinch`], 1000 steps of 1 ms per iteration);
+//! `sdh2 bench pinch` gives the same figure as steps/s for the side-by-side comparison.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::JointVector;
-use sdh2_testbed::sim::{SimConfig, SimHand};
+use sdh2_testbed::sim::{Pinch, PinchOptions, SimConfig, SimHand};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -30,6 +31,12 @@ fn grasped(dt_s: f64, substeps: usize, frame_rate_hz: f64) -> Option<SimHand> {
 
 fn bench(c: &mut Criterion) {
     let mut report = Vec::new();
+    if let Some(mut pinch) = Pinch::new(PinchOptions::default()) {
+        pinch.step(1000);
+        c.bench_function("pinch_1000_steps_dt1ms", |b| {
+            b.iter(|| pinch.step(black_box(1000)))
+        });
+    }
     let cases = [
         (0.002, 4, true),
         (0.001, 4, true),

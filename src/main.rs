@@ -47,6 +47,7 @@ fn main() -> ExitCode {
                 })
             }
         },
+        Command::Bench(b) => cli::bench::main(&b),
         Command::Kin(k) => match cli::kin::run(&k) {
             Ok(line) => {
                 println!("{line}");

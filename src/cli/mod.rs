@@ -1,5 +1,6 @@
 //! The `sdh2` command line: argument types and one module per subcommand.
 
+pub mod bench;
 pub mod check;
 pub mod kin;
 pub mod recording;
@@ -37,6 +38,9 @@ pub enum Command {
     Kin(kin::KinCommand),
     /// Serve a virtual SDH2 (joint and tactile protocols over TCP) backed by the simulator.
     Emulate(Box<crate::emulator::EmulateArgs>),
+    /// Physics speed benchmarks (one JSON line).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Parse a finite f64 (rejects NaN and infinities with a clear message).

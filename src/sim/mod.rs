@@ -21,13 +21,18 @@
 //!   force (impulse / dt) is shared over its texels by the skin model (exact-shape
 //!   penetration, see `skin`) or the B-spline kernel model, then noise, threshold, 12-bit.
 //!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
+//! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`../shared/bench/pinch.xml`)
+//!   rebuilt value for value with the hand's joint formulation and solver settings, timed by
+//!   `sdh2 bench pinch`.
 
 mod config;
+mod contact;
 mod geometry;
 mod hand;
 mod model;
 mod objects;
 mod patch;
+mod pinch;
 mod skin;
 mod world;
 
@@ -46,3 +51,4 @@ pub use model::{
     WORLD_FROM_PALM_MM, axis_joint_name, link_matrix,
 };
 pub use patch::{PadCoordinates, pad_coordinates, pad_point_link_mm};
+pub use pinch::{Pinch, PinchOptions, PinchState, pinch_holds};

@@ -6,6 +6,8 @@
 //! leaving this module is converted back to mm / f64.
 
 use super::config::{MotorOptions, SimConfig};
+pub(crate) use super::contact::{PadCollider, RawContact};
+use super::contact::{apply_twist_friction, pad_contacts};
 use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
 use super::objects::insert_object;
 use crate::hand::{Axis, NUM_AXES};
@@ -88,6 +90,92 @@ pub(crate) fn rpy_deg(rpy: [f64; 3]) -> UnitQuaternion<f64> {
     )
 }
 
+/// The solver settings shared by the hand and the pinch bench: `dt`, substeps, `length_unit`
+/// 0.1, no contact recycling (the tactile model needs fresh points), Coulomb friction, and
+/// the penetration left uncorrected.
+pub(crate) fn set_integration_parameters(
+    ip: &mut IntegrationParameters,
+    dt_s: f64,
+    substeps: usize,
+    allowed_penetration_mm: f64,
+) {
+    ip.dt = dt_s as f32;
+    ip.num_solver_iterations = substeps;
+    ip.length_unit = LENGTH_UNIT_M;
+    ip.contact_recycling = false;
+    ip.friction_model = FrictionModel::Coulomb;
+    ip.normalized_allowed_linear_error = (allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M;
+}
+
+/// A finger joint: revolute about `axis` (unit, in the joint frame) at the joint frame
+/// `frame1` of the parent body (the child's frame is the joint frame), limits in rad, no
+/// contacts between the two links, and optionally a force-based position servo (gains and
+/// torque limit of `motor`) with its first target, rad.
+pub(crate) fn finger_joint(
+    frame1: Pose,
+    axis: Vector,
+    limits_rad: [f64; 2],
+    motor: Option<(MotorOptions, f64)>,
+) -> GenericJoint {
+    let arc = Rotation::from_rotation_arc(Vector::X, axis);
+    let mut frame1 = frame1;
+    frame1.rotation = (frame1.rotation * arc).normalize();
+    let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+        .local_frame1(frame1)
+        .local_frame2(Pose::from_rotation(arc))
+        .limits(
+            JointAxis::AngX,
+            [limits_rad[0] as f32, limits_rad[1] as f32],
+        )
+        .contacts_enabled(false);
+    if let Some((m, target_rad)) = motor {
+        builder = builder
+            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+            .motor_position(
+                JointAxis::AngX,
+                target_rad as f32,
+                m.stiffness_nm_per_rad as f32,
+                m.damping_nm_s_per_rad as f32,
+            )
+            .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
+    }
+    builder.build()
+}
+
+/// Displace multibody joints from 0 to these angles (rad), then place the bodies of the
+/// multibodies rooted at `roots` by forward kinematics.
+pub(crate) fn place_joints(
+    pw: &mut PhysicsWorld,
+    joints: &[(MultibodyJointHandle, f64)],
+    roots: &[RigidBodyHandle],
+) {
+    let PhysicsWorld {
+        multibody_joints,
+        bodies,
+        ..
+    } = pw;
+    for &(handle, q) in joints {
+        if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
+            let mut disp = vec![0.0f32; mb.ndofs()];
+            if let Some(l) = mb.link(link_id)
+                && let Some(d) = disp.get_mut(l.assembly_id())
+            {
+                *d = q as f32;
+            }
+            mb.apply_displacements(&disp);
+        }
+    }
+    for root in roots {
+        let Some(id) = multibody_joints.rigid_body_link(*root).map(|l| l.multibody) else {
+            continue;
+        };
+        if let Some(mb) = multibody_joints.get_multibody_mut(id) {
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+        }
+    }
+}
+
 /// The rapier shape of a model primitive, and the extra rotation it needs (rapier cylinders
 /// run along y, URDF cylinders along z). `None` for a mesh whose hull is degenerate.
 fn shape_of(p: &Primitive) -> Option<(SharedShape, UnitQuaternion<f64>)> {
@@ -123,32 +211,11 @@ pub(crate) struct LinkBody {
     pub body_from_link_mm: Isometry3<f64>,
 }
 
-/// A collider that carries a tactile pad.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct PadCollider {
-    /// The collider.
-    pub collider: ColliderHandle,
-    /// Tactile matrix index.
-    pub matrix: usize,
-    /// Model link index.
-    pub link: usize,
-}
-
 /// One actuated or mimic joint in rapier.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Actuator {
     pub handle: MultibodyJointHandle,
     pub motor: MotorOptions,
-}
-
-/// A contact point read from the solver manifolds, pad side, world frame (m).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct RawContact {
-    pub pad: usize,
-    pub point: Vector,
-    /// Unit normal from the pad toward the object.
-    pub normal: Vector,
-    pub force_n: f64,
 }
 
 /// The rapier side of the simulated hand.
@@ -174,14 +241,12 @@ impl World {
     pub fn build(model: &HandModel, config: &SimConfig) -> Result<World, BuildError> {
         let mut pw = PhysicsWorld::new();
         let p = &config.physics;
-        let ip = &mut pw.integration_parameters;
-        ip.dt = p.dt_s as f32;
-        ip.num_solver_iterations = p.substeps;
-        ip.length_unit = LENGTH_UNIT_M;
-        ip.contact_recycling = false;
-        ip.friction_model = FrictionModel::Coulomb;
-        ip.normalized_allowed_linear_error =
-            (p.allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M;
+        set_integration_parameters(
+            &mut pw.integration_parameters,
+            p.dt_s,
+            p.substeps,
+            p.allowed_penetration_mm,
+        );
         let g = config.gravity_m_s2;
         pw.gravity = vector(g);
 
@@ -234,29 +299,11 @@ impl World {
                     .can_sleep(false),
             );
             let a = Vector::new(axis.x as f32, axis.y as f32, axis.z as f32);
-            let arc = Rotation::from_rotation_arc(Vector::X, a);
-            let mut frame1 = to_pose(&parent_from_joint);
-            frame1.rotation = (frame1.rotation * arc).normalize();
-            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                .local_frame1(frame1)
-                .local_frame2(Pose::from_rotation(arc))
-                .limits(
-                    JointAxis::AngX,
-                    [j.limits_rad[0] as f32, j.limits_rad[1] as f32],
-                )
-                .contacts_enabled(false);
-            if let Some(ax) = j.sdh_axis.filter(|_| j.mimic.is_none()) {
-                let m = motor_of(config, ax);
-                builder = builder
-                    .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                    .motor_position(
-                        JointAxis::AngX,
-                        0.0,
-                        m.stiffness_nm_per_rad as f32,
-                        m.damping_nm_s_per_rad as f32,
-                    )
-                    .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
-            }
+            let motor = j
+                .sdh_axis
+                .filter(|_| j.mimic.is_none())
+                .map(|ax| (motor_of(config, ax), 0.0));
+            let joint = finger_joint(to_pose(&parent_from_joint), a, j.limits_rad, motor);
             // Each branch leaving the palm gets its own fixed mount body, so that each is a
             // separate (smaller, cheaper) multibody; a mimic joint shares its leader's mount
             // (couplings only work inside one multibody).
@@ -272,7 +319,7 @@ impl World {
             }
             let handle = pw
                 .multibody_joints
-                .insert(parent_body, body, builder.build(), true)
+                .insert(parent_body, body, joint, true)
                 .ok_or_else(|| BuildError::Joint(format!("rapier refused joint `{}`", j.name)))?;
             let link_id = pw.multibody_joints.get(handle).map_or(0, |(_, id)| id);
             joint_handles[ji] = Some((handle, link_id));
@@ -453,130 +500,28 @@ impl World {
         }
     }
 
-    /// Solver contacts of every pad with the object from the last step (`truth`: the points
-    /// that carry impulse), and the points the tactile model loads (`samples`): each
-    /// manifold's total force shared equally by its distinct touching points (dist <= 0 or
-    /// impulse > 0),
-    /// with a two-point (line) contact resampled every 1.7 mm along its segment. The solver's
-    /// split of a line contact's force between its two end points is arbitrary; the pad
-    /// sees the line.
+    /// Solver contacts of every pad with the object from the last step; see
+    /// [`pad_contacts`].
     pub fn raw_contacts(&self, truth: &mut Vec<RawContact>, samples: &mut Vec<RawContact>) {
-        truth.clear();
-        samples.clear();
-        let dt = f64::from(self.pw.integration_parameters.dt);
-        let np = &self.pw.narrow_phase;
-        let mut touching: Vec<Vector> = Vec::with_capacity(8);
-        for (pi, pad) in self.pads.iter().enumerate() {
-            let Some(pair) = np.contact_pair(pad.collider, self.object_collider) else {
-                continue;
-            };
-            if !pair.has_any_active_contact() {
-                continue;
-            }
-            let (Some(c1), Some(c2)) = (
-                self.pw.colliders.get(pair.collider1),
-                self.pw.colliders.get(pair.collider2),
-            ) else {
-                continue;
-            };
-            let sign = if pair.collider1 == pad.collider {
-                1.0
-            } else {
-                -1.0
-            };
-            for m in pair.solver_manifolds() {
-                let pos1 = m
-                    .subshape_pos1()
-                    .map_or(*c1.position(), |s| *c1.position() * *s);
-                let pos2 = m
-                    .subshape_pos2()
-                    .map_or(*c2.position(), |s| *c2.position() * *s);
-                let normal = m.data.normal * sign;
-                let mut total = 0.0;
-                touching.clear();
-                for c in &m.points {
-                    let point = (pos1 * c.local_p1 + pos2 * c.local_p2) * 0.5;
-                    if c.data.impulse > 0.0 {
-                        let force_n = f64::from(c.data.impulse) / dt;
-                        total += force_n;
-                        truth.push(RawContact {
-                            pad: pi,
-                            point,
-                            normal,
-                            force_n,
-                        });
-                    }
-                    // Manifolds repeat points; merge those closer than 0.5 mm.
-                    if (c.data.impulse > 0.0 || c.dist <= 0.0)
-                        && touching.iter().all(|q| (*q - point).length() > 5e-4)
-                    {
-                        touching.push(point);
-                    }
-                }
-                if total <= 0.0 || touching.is_empty() {
-                    continue;
-                }
-                if let [a, b] = touching[..] {
-                    let n = ((b - a).length() / 0.0017).ceil().max(1.0) as usize;
-                    let share = total / (n + 1) as f64;
-                    for k in 0..=n {
-                        let point = a + (b - a) * (k as f32 / n as f32);
-                        samples.push(RawContact {
-                            pad: pi,
-                            point,
-                            normal,
-                            force_n: share,
-                        });
-                    }
-                } else {
-                    let share = total / touching.len() as f64;
-                    for &point in &touching {
-                        samples.push(RawContact {
-                            pad: pi,
-                            point,
-                            normal,
-                            force_n: share,
-                        });
-                    }
-                }
-            }
-        }
+        pad_contacts(
+            &self.pw,
+            &self.pads,
+            self.object_collider,
+            truth,
+            Some(samples),
+        );
     }
 
-    /// Soft-finger twist friction on the object, from the last step's pad contacts: per pad,
-    /// an angular impulse about the pad's force-weighted contact normal that stops the
-    /// object's spin about it, bounded by `mu * N * radius * dt`. The fingers' own spin
-    /// about their pad normals is taken as zero (their joint axes lie in the pad planes).
+    /// Soft-finger twist friction on the object; see [`apply_twist_friction`].
     pub fn apply_twist_friction(&mut self, contacts: &[RawContact], mu: f64, radius_mm: f64) {
-        // Nothing touches: leave the body alone (get_mut marks it modified for the pipeline).
-        if radius_mm <= 0.0 || mu <= 0.0 || contacts.is_empty() {
-            return;
-        }
-        let dt = f64::from(self.pw.integration_parameters.dt);
-        let Some(body) = self.pw.bodies.get_mut(self.object_body) else {
-            return;
-        };
-        if !body.is_dynamic() {
-            return;
-        }
-        for pad in 0..self.pads.len() {
-            let (mut weighted, mut force_n) = (Vector::ZERO, 0.0);
-            for c in contacts.iter().filter(|c| c.pad == pad) {
-                weighted += c.normal * c.force_n as f32;
-                force_n += c.force_n;
-            }
-            let n = weighted.normalize_or_zero();
-            if force_n <= 0.0 || n == Vector::ZERO {
-                continue;
-            }
-            let inv_inertia = n.dot(body.mass_properties().effective_world_inv_inertia * n);
-            if inv_inertia <= 0.0 {
-                continue;
-            }
-            let stop = body.angvel().dot(n) / inv_inertia;
-            let limit = (mu * force_n * radius_mm * 1e-3 * dt) as f32;
-            body.apply_torque_impulse(-n * stop.clamp(-limit, limit), false);
-        }
+        apply_twist_friction(
+            &mut self.pw,
+            self.object_body,
+            self.pads.len(),
+            contacts,
+            mu,
+            radius_mm,
+        );
     }
 
     /// Pose of a model link in the world frame (mm).
