@@ -1,6 +1,7 @@
 //! The `sdh2` command line: argument types and one module per subcommand.
 
 pub mod backends;
+pub mod bench;
 pub mod check;
 pub mod kin;
 pub mod recording;
@@ -41,6 +42,9 @@ pub enum Command {
     Kin(kin::KinCommand),
     /// Serve a virtual SDH2 (joint and tactile protocols over TCP) backed by the simulator.
     Emulate(Box<crate::emulator::EmulateArgs>),
+    /// Physics speed benchmarks (one JSON line).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Parse a finite f64 (rejects NaN and infinities with a clear message).
