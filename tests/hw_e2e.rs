@@ -55,6 +55,7 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         sdh_port: 0,
         dsa_port: 0,
         scenario: Some(scen.clone()),
+        keep_state: false,
         pty: false,
         kinematic: false,
         fault: None,

@@ -71,8 +71,12 @@ fn sdh_link_reads_limits_moves_and_reports_states() {
         "the target is not applied before `m`"
     );
     let t = l.move_to_targets().unwrap_or_else(|e| panic!("{e}"));
-    // 30 deg at the default 40 deg/s
-    assert!((t - 0.75).abs() < 0.01, "duration {t}");
+    // 30 deg at the default 40 deg/s, plus the time the servo is given to settle
+    let expected = 0.75 + sdh2_testbed::emulator::SETTLE_S;
+    assert!(
+        (t - expected).abs() < 0.01,
+        "duration {t}, expected {expected}"
+    );
     assert!(
         l.stats().debug_lines >= 1,
         "the @ line before the M reply was skipped"

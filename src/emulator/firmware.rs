@@ -18,8 +18,15 @@ pub const FIRMWARE_VERSION: &str = "0.0.3.3";
 const DEFAULT_VELOCITY: f64 = 40.0;
 /// Default acceleration after `con`, deg/s^2.
 const DEFAULT_ACCELERATION: f64 = 100.0;
-/// An axis counts as arrived within this many degrees (the library's eps).
-const EPS_DEG: f64 = 0.5;
+/// An axis is at its target within this many degrees (the library's `eps`, its largest
+/// reporting error; the firmware's own tolerance is not published).
+pub const POSITION_TOLERANCE_DEG: f64 = 0.5;
+/// Time the virtual hand's servo is given, after the set-point reached the target, to bring
+/// the axis within [`POSITION_TOLERANCE_DEG`]; part of every move duration `m` reports, so
+/// that a client sleeping that long (the library's sequential move) finds the axes there.
+pub const SETTLE_S: f64 = 0.25;
+/// Below this speed an axis short of its target after [`SETTLE_S`] counts as blocked, deg/s.
+const BLOCKED_SPEED_DEG_S: f64 = 1.0;
 
 /// The firmware's state plus the simulated hand it drives.
 pub struct VirtualSdh {
@@ -37,6 +44,11 @@ pub struct VirtualSdh {
     temps_c: [f64; 9],
     actual_deg: [f64; NUM_AXES],
     actual_vel_deg_s: [f64; NUM_AXES],
+    /// Emulator time at which each axis' set-point reached its move target (`None` while it
+    /// ramps).
+    arrived_s: [Option<f64>; NUM_AXES],
+    /// Reference velocity of the velocity controllers, deg/s.
+    ref_vel_deg_s: [f64; NUM_AXES],
     /// Emit `@` debug lines before `m` replies (firmware before 0.0.3.1).
     pub debug_lines: bool,
     /// Absolute-encoder error added to reported angles, deg: `+e` on even axes, `-e` on odd
@@ -60,7 +72,7 @@ impl VirtualSdh {
             .read_joints()
             .map(|q| deg(&q))
             .unwrap_or([0.0; NUM_AXES]);
-        VirtualSdh {
+        let mut fw = VirtualSdh {
             hand,
             limits,
             targets_deg: actual,
@@ -75,11 +87,29 @@ impl VirtualSdh {
             temps_c: [30.0; 9],
             actual_deg: actual,
             actual_vel_deg_s: [0.0; NUM_AXES],
+            arrived_s: [Some(0.0); NUM_AXES],
+            ref_vel_deg_s: [0.0; NUM_AXES],
             debug_lines: false,
             encoder_error_deg: 0.0,
             report: EmulatorReport::default(),
             time_s: 0.0,
-        }
+        };
+        // Targets are what `p` reports back: inside the limits, like every reported angle.
+        fw.targets_deg = fw.clamped_actual();
+        fw
+    }
+
+    /// Start over on a fresh hand (a new client connection): firmware state as after power-up
+    /// (axes off, pose controller, default velocities), the hand's angles as targets. The
+    /// report, the clock and the fault-emulation settings carry over.
+    pub fn replace_hand(&mut self, hand: Box<dyn HandBackend + Send>) {
+        let mut fresh = VirtualSdh::new(hand);
+        fresh.debug_lines = self.debug_lines;
+        fresh.encoder_error_deg = self.encoder_error_deg;
+        fresh.time_s = self.time_s;
+        fresh.arrived_s = [Some(self.time_s); NUM_AXES];
+        fresh.report = std::mem::take(&mut self.report);
+        *self = fresh;
     }
 
     /// The simulated hand.
@@ -92,14 +122,32 @@ impl VirtualSdh {
         self.hand.as_mut()
     }
 
-    /// Advance the firmware and the hand by `dt_s`: ramp the set-point of every powered axis
-    /// toward its move target at its target velocity, then step the hand.
+    /// Advance the firmware and the hand by `dt_s`: move the set-point of every powered axis
+    /// (pose controller: toward its move target at its target velocity; velocity
+    /// controllers: at the reference velocity, within the limits), then step the hand.
     pub fn step(&mut self, dt_s: f64) -> Result<(), crate::backend::BackendError> {
+        let (lower, upper) = (self.limits_deg(false), self.limits_deg(true));
         for i in 0..NUM_AXES {
-            if self.power[i] {
+            if self.power[i] && self.controller == 0 {
                 let max = self.velocity_deg_s[i].abs() * dt_s;
                 let d = (self.motion_target_deg[i] - self.setpoint_deg[i]).clamp(-max, max);
                 self.setpoint_deg[i] += d;
+                if self.arrived_s[i].is_none()
+                    && (self.setpoint_deg[i] - self.motion_target_deg[i]).abs() <= 1e-9
+                {
+                    self.arrived_s[i] = Some(self.time_s + dt_s);
+                }
+            } else if self.power[i] {
+                let target = self.velocity_deg_s[i];
+                self.ref_vel_deg_s[i] = if self.controller == 1 {
+                    target
+                } else {
+                    let dv = self.accel_deg_s2[i] * dt_s;
+                    self.ref_vel_deg_s[i] + (target - self.ref_vel_deg_s[i]).clamp(-dv, dv)
+                };
+                self.setpoint_deg[i] =
+                    (self.setpoint_deg[i] + self.ref_vel_deg_s[i] * dt_s).clamp(lower[i], upper[i]);
+                self.motion_target_deg[i] = self.setpoint_deg[i];
             }
             let heat = if self.power[i] { 0.02 } else { -0.01 };
             self.temps_c[i] = (self.temps_c[i] + heat * dt_s).max(30.0);
@@ -121,26 +169,65 @@ impl VirtualSdh {
         Ok(())
     }
 
-    /// Actual angles as the encoders report them.
-    fn reported_actual(&self) -> [f64; NUM_AXES] {
-        let e = self.encoder_error_deg;
-        std::array::from_fn(|i| self.actual_deg[i] + if i.is_multiple_of(2) { e } else { -e })
+    /// Position limits in degrees (`upper` or lower), rounded to 1e-6 deg so that an exact
+    /// limit survives the radian round trip.
+    fn limits_deg(&self, upper: bool) -> [f64; NUM_AXES] {
+        let l = if upper {
+            &self.limits.upper
+        } else {
+            &self.limits.lower
+        };
+        deg(l).map(|x| (x * 1e6).round() / 1e6)
     }
 
-    fn axis_states(&self) -> [f32; BINARY_VALUES] {
-        std::array::from_fn(|i| {
-            let s = if !self.power[i] {
-                AxisState::Disabled
-            } else if (self.setpoint_deg[i] - self.motion_target_deg[i]).abs() > 1e-9
-                || ((self.actual_deg[i] - self.motion_target_deg[i]).abs() > EPS_DEG
-                    && self.actual_vel_deg_s[i].abs() > 1.0)
-            {
-                AxisState::Positioning
+    /// Actual angles clamped into the position limits, deg.
+    fn clamped_actual(&self) -> [f64; NUM_AXES] {
+        let (lower, upper) = (self.limits_deg(false), self.limits_deg(true));
+        std::array::from_fn(|i| self.actual_deg[i].clamp(lower[i], upper[i]))
+    }
+
+    /// Actual angles as the encoders report them: within the position limits (the vendor
+    /// library range-checks angles a client sends back as targets), plus the configured
+    /// encoder error (`+e` on even, `-e` on odd axes; 0 unless asked for, gotcha 6).
+    fn reported_actual(&self) -> [f64; NUM_AXES] {
+        let e = self.encoder_error_deg;
+        let a = self.clamped_actual();
+        std::array::from_fn(|i| a[i] + if i.is_multiple_of(2) { e } else { -e })
+    }
+
+    fn axis_state(&self, i: usize) -> AxisState {
+        if !self.power[i] {
+            return AxisState::Disabled;
+        }
+        if self.controller != 0 {
+            return if self.ref_vel_deg_s[i] != 0.0 || self.velocity_deg_s[i] != 0.0 {
+                AxisState::SpeedMode
             } else {
                 AxisState::Idle
             };
-            f32::from(s.code())
-        })
+        }
+        let Some(arrived) = self.arrived_s[i] else {
+            return AxisState::Positioning;
+        };
+        let short = self.motion_target_deg[i] - self.actual_deg[i];
+        if short.abs() <= POSITION_TOLERANCE_DEG {
+            AxisState::Idle
+        } else if self.time_s - arrived >= SETTLE_S
+            && self.actual_vel_deg_s[i].abs() < BLOCKED_SPEED_DEG_S
+        {
+            // Held off its target (by an object, say): blocked in the direction it moved.
+            if short > 0.0 {
+                AxisState::CwBlocked
+            } else {
+                AxisState::CcwBlocked
+            }
+        } else {
+            AxisState::Positioning
+        }
+    }
+
+    fn axis_states(&self) -> [f32; BINARY_VALUES] {
+        std::array::from_fn(|i| f32::from(self.axis_state(i).code()))
     }
 
     fn record(&mut self, name: &str, values: Option<[f64; NUM_AXES]>, binary: bool) {
@@ -157,17 +244,32 @@ impl VirtualSdh {
         self.limits.contains(&JointVector::from_deg(*v), 1e-5)
     }
 
+    /// Expected duration of a move from the set-points to the targets, s: the ramp of the
+    /// slowest axis plus [`SETTLE_S`] (0 when every powered axis is at its target already).
+    fn move_duration(&self) -> f64 {
+        let mut ramp = 0.0f64;
+        let mut off = false;
+        for i in (0..NUM_AXES).filter(|&i| self.power[i]) {
+            let d = (self.targets_deg[i] - self.setpoint_deg[i]).abs();
+            ramp = ramp.max(d / self.velocity_deg_s[i].abs().max(1e-6));
+            off |= d > 1e-9
+                || (self.targets_deg[i] - self.actual_deg[i]).abs() > POSITION_TOLERANCE_DEG;
+        }
+        if off { ramp + SETTLE_S } else { 0.0 }
+    }
+
     /// `m`: start moving the powered axes to their targets; returns the expected duration, s.
     fn start_move(&mut self) -> Result<f64, u8> {
         if !self.power.iter().any(|&p| p) {
             return Err(codes::AXIS_DISABLED);
         }
-        let mut t = 0.0f64;
-        for i in 0..NUM_AXES {
-            if self.power[i] {
-                self.motion_target_deg[i] = self.targets_deg[i];
-                let v = self.velocity_deg_s[i].abs().max(1e-6);
-                t = t.max((self.targets_deg[i] - self.setpoint_deg[i]).abs() / v);
+        let t = self.move_duration();
+        for i in (0..NUM_AXES).filter(|&i| self.power[i]) {
+            self.motion_target_deg[i] = self.targets_deg[i];
+            if (self.motion_target_deg[i] - self.setpoint_deg[i]).abs() > 1e-9 {
+                self.arrived_s[i] = None;
+            } else {
+                self.arrived_s[i] = Some(self.time_s);
             }
         }
         Ok(t)
@@ -180,6 +282,8 @@ impl VirtualSdh {
         }
         self.setpoint_deg = self.actual_deg;
         self.motion_target_deg = self.actual_deg;
+        self.ref_vel_deg_s = [0.0; NUM_AXES];
+        self.arrived_s = [Some(self.time_s); NUM_AXES];
     }
 
     fn set_power(&mut self, v: &[f64; NUM_AXES]) {
@@ -189,6 +293,8 @@ impl VirtualSdh {
                 // Enabling holds the current angle.
                 self.setpoint_deg[i] = self.actual_deg[i];
                 self.motion_target_deg[i] = self.actual_deg[i];
+                self.arrived_s[i] = Some(self.time_s);
+                self.ref_vel_deg_s[i] = 0.0;
             }
             self.power[i] = on;
         }
@@ -238,9 +344,14 @@ impl VirtualSdh {
                 Err(code) => (code, f(&self.velocity_deg_s)),
             },
             (BinaryCommand::V, None) => (ok, f(&self.velocity_deg_s)),
-            (BinaryCommand::Vel, _) | (BinaryCommand::Tvav, _) | (BinaryCommand::Rvel, _) => {
+            (BinaryCommand::Tvav, Some(v)) => match self.set_velocities(&v) {
+                Ok(()) => (ok, f(&self.actual_vel_deg_s)),
+                Err(code) => (code, f(&self.actual_vel_deg_s)),
+            },
+            (BinaryCommand::Vel, _) | (BinaryCommand::Tvav, None) => {
                 (ok, f(&self.actual_vel_deg_s))
             }
+            (BinaryCommand::Rvel, _) => (ok, f(&self.ref_vel_deg_s)),
             (BinaryCommand::A, Some(v)) => {
                 if v.iter()
                     .zip(&ALIM_DEG_S2)
@@ -273,7 +384,9 @@ impl VirtualSdh {
     pub fn handle_ascii(&mut self, line: &str) -> Vec<String> {
         let line = line.trim_matches(|c: char| c == '\r' || c == '\n' || c == ' ');
         if line.is_empty() {
-            return Vec::new();
+            // One reply line for every line, a blank one included: the vendor library opens
+            // with `" "` + `"\r\n"` and reads one line (docs/vendor-protocol.md).
+            return vec![format!("E{}", codes::NO_COMMAND)];
         }
         let (name, arg) = match line.split_once('=') {
             Some((n, a)) => (n.trim().to_ascii_lowercase(), Some(a.trim())),
@@ -373,13 +486,7 @@ impl VirtualSdh {
                 Err(c) => err(c),
             },
             ("get_duration", None) => {
-                let t = (0..NUM_AXES)
-                    .map(|i| {
-                        (self.targets_deg[i] - self.setpoint_deg[i]).abs()
-                            / self.velocity_deg_s[i].abs().max(1e-6)
-                    })
-                    .fold(0.0, f64::max);
-                vec![format!("GET_DURATION={t:.3}")]
+                vec![format!("GET_DURATION={:.3}", self.move_duration())]
             }
             ("stop", None) => {
                 self.stop_motion();
@@ -400,8 +507,10 @@ impl VirtualSdh {
                     self.controller = n;
                     self.velocity_deg_s = [if n == 0 { DEFAULT_VELOCITY } else { 0.0 }; NUM_AXES];
                     self.accel_deg_s2 = [DEFAULT_ACCELERATION; NUM_AXES];
-                    self.targets_deg = self.actual_deg;
+                    self.targets_deg = self.clamped_actual();
                     self.motion_target_deg = self.setpoint_deg;
+                    self.ref_vel_deg_s = [0.0; NUM_AXES];
+                    self.arrived_s = [Some(self.time_s); NUM_AXES];
                     vec![format!("CON={n}")]
                 }
                 _ => err(codes::RANGE_ERROR),

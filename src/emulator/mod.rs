@@ -1,6 +1,12 @@
 //! The virtual SDH2: serves the joint and tactile protocols over TCP (and pseudo-terminals)
-//! backed by the rapier simulation, reproduces the device behaviours of fact-sheet section 6,
-//! injects faults on request, and reports every command it received.
+//! backed by the rapier simulation, reproduces the device behaviours of fact-sheet section 6
+//! and what the vendor's SDHLibrary-CPP relies on (`docs/vendor-protocol.md`: a reply line for
+//! every line, move durations that cover the axes' arrival, angles inside the limits), injects
+//! faults on request, and reports every command it received.
+//!
+//! Each new joint-controller connection starts from the scenario's initial world (built again
+//! by a [`HandFactory`]) unless `--keep-state`; without `--scenario` the world is the built-in
+//! `scenarios/cylinder.toml`'s. Tactile frames carry the emulator's clock.
 
 mod faults;
 mod firmware;
@@ -10,10 +16,14 @@ mod server;
 mod tactile;
 
 pub use faults::{FaultAction, FaultChannel, FaultInjector, FaultKind, FaultPlan};
-pub use firmware::{ALIM_DEG_S2, FIRMWARE_VERSION, VLIM_DEG_S, VirtualSdh};
+pub use firmware::{
+    ALIM_DEG_S2, FIRMWARE_VERSION, POSITION_TOLERANCE_DEG, SETTLE_S, VLIM_DEG_S, VirtualSdh,
+};
 pub use kinematic::KinematicHand;
 pub use report::{CommandRecord, EmulatorReport, MAX_LOGGED, OutOfLimit};
-pub use server::{EmulatorConfig, EmulatorHandle, PtyPaths, spawn};
+pub use server::{
+    EmulatorConfig, EmulatorHandle, HandFactory, PtyPaths, spawn, spawn_with_factory,
+};
 pub use tactile::{PRESENCE_QUERY, PUSH_PERIOD_S};
 
 use crate::backend::HandBackend;
@@ -36,9 +46,14 @@ pub struct EmulateArgs {
     /// TCP port of the tactile controller (0 = any free port).
     #[arg(long, value_name = "N", default_value_t = 13000)]
     pub dsa_port: u16,
-    /// Scenario whose simulated world backs the virtual hand (default: the simulator default).
+    /// Scenario whose simulated world backs the virtual hand (default: the world of
+    /// scenarios/cylinder.toml, built into the binary).
     #[arg(long, value_name = "PATH")]
     pub scenario: Option<PathBuf>,
+    /// Serve each new joint-controller client the world the previous one left (default: every
+    /// connection starts from the scenario's initial state).
+    #[arg(long)]
+    pub keep_state: bool,
     /// Also serve both protocols on pseudo-terminals (prints the device paths; unix only).
     #[arg(long)]
     pub pty: bool,
@@ -105,6 +120,16 @@ pub enum EmulatorError {
     /// The scenario could not be loaded.
     #[error(transparent)]
     Scenario(#[from] crate::scenario::ScenarioError),
+    /// A controller did not answer the start-up probe.
+    #[error("the virtual {device} on {addr} does not answer: {detail}")]
+    NotAnswering {
+        /// "joint controller" or "tactile controller".
+        device: String,
+        /// Its address.
+        addr: String,
+        /// Why.
+        detail: String,
+    },
     /// The simulation could not be built or failed.
     #[error("simulation: {detail}")]
     Simulation {
@@ -140,36 +165,71 @@ impl EmulateArgs {
             debug_lines: self.debug_lines,
             time_scale: self.time_scale,
             encoder_error_deg: self.encoder_error_deg,
+            keep_state: self.keep_state,
             ..EmulatorConfig::default()
         })
     }
 
-    /// The hand behind the protocol: the scenario's simulated world (or the default one).
-    pub fn build_hand(&self) -> Result<Box<dyn HandBackend + Send>, EmulatorError> {
-        let sim = match &self.scenario {
-            Some(path) => {
-                let s = crate::scenario::Scenario::load(path)?;
-                s.world.sim_config(s.seed)
-            }
-            None => crate::sim::SimConfig::default(),
+    /// The world behind the protocol: the scenario's (by default the built-in cylinder
+    /// scenario's) simulator configuration and seed.
+    fn sim_config(&self) -> Result<crate::sim::SimConfig, EmulatorError> {
+        let s = match &self.scenario {
+            Some(path) => crate::scenario::Scenario::load(path)?,
+            None => crate::scenario::parse_scenario(
+                DEFAULT_SCENARIO_TOML,
+                std::path::Path::new(DEFAULT_SCENARIO_NAME),
+            )?,
         };
-        if self.kinematic {
-            return Ok(Box::new(KinematicHand::new(JointVector::from_deg(
-                sim.initial_joints_deg,
-            ))));
-        }
-        let hand = crate::sim::SimHand::new(&sim).map_err(|e| EmulatorError::Simulation {
-            detail: e.to_string(),
-        })?;
-        Ok(Box::new(hand))
+        Ok(s.world.sim_config(s.seed))
     }
+
+    /// The hand behind the protocol, in its initial state: the scenario's simulated world (or
+    /// the kinematic hand at the scenario's initial joints with `--kinematic`).
+    pub fn build_hand(&self) -> Result<Box<dyn HandBackend + Send>, EmulatorError> {
+        let sim = self.sim_config()?;
+        hand_from(&sim, self.kinematic)
+    }
+
+    /// A factory of fresh hands in the initial state (the scenario is read once).
+    pub fn hand_factory(&self) -> Result<HandFactory, EmulatorError> {
+        let sim = self.sim_config()?;
+        let kinematic = self.kinematic;
+        Ok(Box::new(move || hand_from(&sim, kinematic)))
+    }
+}
+
+/// The scenario whose world `sdh2 emulate` serves without `--scenario` (the README's run).
+const DEFAULT_SCENARIO_TOML: &str = include_str!("../../scenarios/cylinder.toml");
+/// Its name in messages.
+const DEFAULT_SCENARIO_NAME: &str = "scenarios/cylinder.toml (built in)";
+
+fn hand_from(
+    sim: &crate::sim::SimConfig,
+    kinematic: bool,
+) -> Result<Box<dyn HandBackend + Send>, EmulatorError> {
+    if kinematic {
+        return Ok(Box::new(KinematicHand::new(JointVector::from_deg(
+            sim.initial_joints_deg,
+        ))));
+    }
+    let hand = crate::sim::SimHand::new(sim).map_err(|e| EmulatorError::Simulation {
+        detail: e.to_string(),
+    })?;
+    Ok(Box::new(hand))
 }
 
 /// `sdh2 emulate`: serve until Ctrl-C (or `--duration-s`), then print the report summary.
 pub fn run(args: &EmulateArgs) -> Result<(), EmulatorError> {
     let config = args.config()?;
-    let hand = args.build_hand()?;
-    let handle = spawn(config, hand)?;
+    let handle = spawn_with_factory(config, args.hand_factory()?)?;
+    if args.boot_delay_s > 0.0 {
+        println!(
+            "virtual SDH2: waiting {:.1} s for the tactile controller to boot",
+            args.boot_delay_s
+        );
+    }
+    // Printed once both controllers answer, so a client started on that line can connect.
+    handle.wait_until_answering(Duration::from_secs_f64(args.boot_delay_s + 30.0))?;
     println!(
         "virtual SDH2: joint controller on {}, tactile controller on {}",
         handle.sdh_addr, handle.dsa_addr
@@ -203,6 +263,10 @@ fn print_summary(r: &EmulatorReport) {
     println!(
         "received {} joint commands, {} tactile packets; sent {} frames; {} faults injected",
         r.command_count, r.dsa_packets, r.frames_sent, r.faults_injected
+    );
+    println!(
+        "connections: {} joint, {} tactile; {} started from a fresh world",
+        r.connections[0], r.connections[1], r.resets
     );
     println!("out-of-limit targets received: {}", r.out_of_limit.len());
     println!(

@@ -57,6 +57,8 @@ pub struct EmulatorReport {
     pub max_target_step_deg: f64,
     /// Connections accepted on (joint, tactile) channels.
     pub connections: [u64; 2],
+    /// Times a new joint-controller connection started from a fresh world.
+    pub resets: u64,
     /// Faults injected.
     pub faults_injected: u64,
     /// Largest lag of the simulation behind (scaled) real time, s.

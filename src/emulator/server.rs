@@ -40,7 +40,15 @@ pub struct EmulatorConfig {
     pub step_s: f64,
     /// Encoder error added to reported angles, deg (see [`VirtualSdh::encoder_error_deg`]).
     pub encoder_error_deg: f64,
+    /// Serve every joint-controller client the world the previous one left (default: each new
+    /// connection starts from a fresh hand built by the [`HandFactory`]).
+    pub keep_state: bool,
 }
+
+/// Builds the hand a new joint-controller connection starts from (the scenario's initial
+/// world: object placed again, hand as configured).
+pub type HandFactory =
+    Box<dyn FnMut() -> Result<Box<dyn HandBackend + Send>, EmulatorError> + Send>;
 
 impl Default for EmulatorConfig {
     fn default() -> Self {
@@ -55,6 +63,7 @@ impl Default for EmulatorConfig {
             time_scale: 1.0,
             step_s: 0.002,
             encoder_error_deg: 0.0,
+            keep_state: false,
         }
     }
 }
@@ -68,6 +77,11 @@ struct Shared {
     start: Instant,
     config: EmulatorConfig,
     sim_error: Mutex<Option<String>>,
+    /// Builds the fresh hand of each new joint-controller connection (`None`: keep state).
+    factory: Mutex<Option<HandFactory>>,
+    /// Set while [`EmulatorHandle::wait_until_answering`] probes: its connections neither
+    /// reset the world nor count as clients.
+    probing: AtomicBool,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -110,9 +124,25 @@ impl EmulatorHandle {
         lock(&self.shared.sdh).report.clone()
     }
 
+    /// Ground truth of the object in the world served now (simulated hands only).
+    pub fn object_state(&self) -> Option<crate::backend::ObjectState> {
+        lock(&self.shared.sdh).hand().object_state()
+    }
+
     /// The simulation error that stopped the physics, if any.
     pub fn sim_error(&self) -> Option<String> {
         lock(&self.shared.sim_error).clone()
+    }
+
+    /// Block until both controllers answer over TCP (the joint controller a `ver`, the tactile
+    /// controller a controller-info query, after its boot delay), or fail after `timeout`.
+    pub fn wait_until_answering(&self, timeout: Duration) -> Result<(), EmulatorError> {
+        self.shared.probing.store(true, Ordering::Relaxed);
+        let deadline = Instant::now() + timeout;
+        let result =
+            probe_sdh(self.sdh_addr, deadline).and_then(|()| probe_dsa(self.dsa_addr, deadline));
+        self.shared.probing.store(false, Ordering::Relaxed);
+        result
     }
 
     /// Stop all threads and return the final report.
@@ -159,10 +189,31 @@ fn local(l: &TcpListener) -> Result<SocketAddr, EmulatorError> {
 #[cfg(unix)]
 static PTY_LOCK: Mutex<()> = Mutex::new(());
 
-/// Start the virtual hand on `hand`, listening on `config.listen` (loopback in tests).
+/// Start the virtual hand on `hand`, listening on `config.listen` (loopback in tests). All
+/// connections share this one world (there is nothing to rebuild it from): use
+/// [`spawn_with_factory`] for reset on connect.
 pub fn spawn(
     config: EmulatorConfig,
     hand: Box<dyn HandBackend + Send>,
+) -> Result<EmulatorHandle, EmulatorError> {
+    spawn_inner(config, hand, None)
+}
+
+/// Start the virtual hand on a hand from `factory`; unless `config.keep_state`, every new
+/// joint-controller connection starts again from a fresh hand from `factory`.
+pub fn spawn_with_factory(
+    config: EmulatorConfig,
+    mut factory: HandFactory,
+) -> Result<EmulatorHandle, EmulatorError> {
+    let hand = factory()?;
+    let keep = config.keep_state;
+    spawn_inner(config, hand, (!keep).then_some(factory))
+}
+
+fn spawn_inner(
+    config: EmulatorConfig,
+    hand: Box<dyn HandBackend + Send>,
+    factory: Option<HandFactory>,
 ) -> Result<EmulatorHandle, EmulatorError> {
     if !(config.time_scale.is_finite() && config.time_scale > 0.0 && config.time_scale <= 100.0) {
         return Err(EmulatorError::Config {
@@ -197,6 +248,8 @@ pub fn spawn(
         start: Instant::now(),
         config: config.clone(),
         sim_error: Mutex::new(None),
+        factory: Mutex::new(factory),
+        probing: AtomicBool::new(false),
     });
     let mut threads = Vec::new();
     let s = shared.clone();
@@ -248,7 +301,7 @@ fn spawn_ptys(
                 slave_keepalive,
                 ..
             } = pair;
-            serve(&s, &mut master, channel);
+            serve(&s, &mut master, channel, false);
             drop(slave_keepalive);
         }));
     }
@@ -300,19 +353,51 @@ fn accept_loop(s: &Arc<Shared>, l: TcpListener, channel: Channel) {
                 let Ok(mut t) = TcpTransport::from_stream(stream) else {
                     continue;
                 };
-                lock(&s.sdh).report.connections[matches!(channel, Channel::Dsa) as usize] += 1;
+                let probe = s.probing.load(Ordering::Relaxed);
+                if !probe {
+                    if matches!(channel, Channel::Sdh) && !reset_world(s) {
+                        continue;
+                    }
+                    lock(&s.sdh).report.connections[matches!(channel, Channel::Dsa) as usize] += 1;
+                }
                 let s = s.clone();
-                std::thread::spawn(move || serve(&s, &mut t, channel));
+                std::thread::spawn(move || serve(&s, &mut t, channel, probe));
             }
             Err(_) => std::thread::sleep(Duration::from_millis(5)),
         }
     }
 }
 
-fn serve(s: &Shared, t: &mut dyn Transport, channel: Channel) {
+/// Give a new joint-controller client a fresh world (if there is a factory). The hand is
+/// built outside the firmware lock, so physics and other clients go on meanwhile. Returns
+/// false (and records the error, which ends `sdh2 emulate`) when the hand cannot be built.
+fn reset_world(s: &Shared) -> bool {
+    let built = match lock(&s.factory).as_mut() {
+        None => return true,
+        Some(f) => f(),
+    };
+    match built {
+        Ok(hand) => {
+            let mut fw = lock(&s.sdh);
+            fw.replace_hand(hand);
+            fw.report.resets += 1;
+            true
+        }
+        Err(e) => {
+            *lock(&s.sim_error) = Some(format!("cannot rebuild the world for a new client: {e}"));
+            false
+        }
+    }
+}
+
+/// Serve one connection; a start-up `probe` connection does not get the boot noise (the
+/// first real client does).
+fn serve(s: &Shared, t: &mut dyn Transport, channel: Channel, probe: bool) {
     match channel {
         Channel::Sdh => serve_sdh(s, t),
-        Channel::Dsa => serve_dsa(s, t),
+        Channel::Dsa => {
+            let _ = serve_dsa_inner(s, t, probe);
+        }
     }
 }
 
@@ -404,11 +489,11 @@ fn serve_sdh(s: &Shared, t: &mut dyn Transport) {
                 {
                     return;
                 }
-            } else if let Some(line) = lines.push(b) {
-                let replies = lock(&s.sdh).handle_ascii(&line);
-                if replies.is_empty() {
-                    continue;
-                }
+            } else if let Some(line) = lines.push_checked(b) {
+                let replies = match line {
+                    Ok(line) => lock(&s.sdh).handle_ascii(&line),
+                    Err(_) => vec![format!("E{}", codes::MAX_COMMANDLINE_EXCEEDED)],
+                };
                 let mut bytes = Vec::new();
                 for r in replies {
                     bytes.extend_from_slice(r.as_bytes());
@@ -445,23 +530,22 @@ fn send_dsa(s: &Shared, t: &mut dyn Transport, bytes: Vec<u8>) -> Result<(), Clo
 }
 
 fn send_frame(s: &Shared, t: &mut dyn Transport, rle: bool) -> Result<(), Closed> {
-    let frame = {
+    // Stamped with the emulator clock (the simulated time the frame shows), not the wall
+    // clock: a client pacing itself on frame timestamps follows the physics even when the
+    // physics lags behind real time on a loaded machine.
+    let (frame, t_s) = {
         let mut fw = lock(&s.sdh);
         let f = fw.hand_mut().read_tactile();
         fw.report.frames_sent += 1;
-        f
+        (f, fw.time_s)
     };
     let mut frame = frame.unwrap_or_default();
     tactile::apply_static_mask(&mut frame);
-    frame.timestamp_ms = (s.wall_s() * 1000.0) as u32;
+    frame.timestamp_ms = (t_s * 1000.0) as u32;
     send_dsa(s, t, tactile::frame_packet(&frame, rle))
 }
 
-fn serve_dsa(s: &Shared, t: &mut dyn Transport) {
-    let _ = serve_dsa_inner(s, t);
-}
-
-fn serve_dsa_inner(s: &Shared, t: &mut dyn Transport) -> Result<(), Closed> {
+fn serve_dsa_inner(s: &Shared, t: &mut dyn Transport, probe: bool) -> Result<(), Closed> {
     let boot = s.config.boot_delay_s;
     let mut parser = PacketParser::new();
     let mut mode = DsaMode::default();
@@ -469,7 +553,11 @@ fn serve_dsa_inner(s: &Shared, t: &mut dyn Transport) -> Result<(), Closed> {
     let mut buf = [0u8; 1024];
     while !s.stopping() {
         let now = s.wall_s();
-        if boot > 0.0 && now >= boot * 7.0 / 8.0 && !s.noise_sent.swap(true, Ordering::Relaxed) {
+        if !probe
+            && boot > 0.0
+            && now >= boot * 7.0 / 8.0
+            && !s.noise_sent.swap(true, Ordering::Relaxed)
+        {
             let noise: Vec<u8> = PRESENCE_QUERY.repeat(3);
             t.write_all(&noise).map_err(|_| Closed)?;
         }
@@ -511,4 +599,69 @@ fn serve_dsa_inner(s: &Shared, t: &mut dyn Transport) -> Result<(), Closed> {
         }
     }
     Ok(())
+}
+
+/// `ver` on the joint controller until a `VER=` line comes back.
+fn probe_sdh(addr: SocketAddr, deadline: Instant) -> Result<(), EmulatorError> {
+    probe(addr, deadline, "joint controller", b"ver\r\n", |got| {
+        got.split(|&b| b == b'\n').any(|l| l.starts_with(b"VER="))
+    })
+}
+
+/// A controller-info query on the tactile controller until its reply packet comes back.
+fn probe_dsa(addr: SocketAddr, deadline: Instant) -> Result<(), EmulatorError> {
+    let query = crate::hw::dsa::encode_packet(crate::hw::dsa::ids::CONTROLLER_INFO, &[]);
+    probe(addr, deadline, "tactile controller", &query, |got| {
+        let mut p = PacketParser::new();
+        p.push(got);
+        std::iter::from_fn(|| p.next_packet())
+            .any(|r| r.is_ok_and(|pk| pk.id == crate::hw::dsa::ids::CONTROLLER_INFO))
+    })
+}
+
+fn probe(
+    addr: SocketAddr,
+    deadline: Instant,
+    device: &str,
+    request: &[u8],
+    answered: impl Fn(&[u8]) -> bool,
+) -> Result<(), EmulatorError> {
+    use std::io::{Read, Write};
+    let fail = |detail: String| EmulatorError::NotAnswering {
+        device: device.to_string(),
+        addr: addr.to_string(),
+        detail,
+    };
+    let mut stream = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(2))
+        .map_err(|e| fail(e.to_string()))?;
+    let mut got = Vec::new();
+    let mut next_send = Instant::now();
+    let mut buf = [0u8; 1024];
+    loop {
+        let now = Instant::now();
+        if now >= deadline {
+            return Err(fail("no reply in time".into()));
+        }
+        if now >= next_send {
+            stream.write_all(request).map_err(|e| fail(e.to_string()))?;
+            next_send = now + Duration::from_millis(500);
+        }
+        let wait = (deadline - now).min(Duration::from_millis(100));
+        stream
+            .set_read_timeout(Some(wait.max(Duration::from_millis(1))))
+            .map_err(|e| fail(e.to_string()))?;
+        match stream.read(&mut buf) {
+            Ok(0) => return Err(fail("connection closed".into())),
+            Ok(n) => got.extend_from_slice(&buf[..n]),
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) => {}
+            Err(e) => return Err(fail(e.to_string())),
+        }
+        if answered(&got) {
+            return Ok(());
+        }
+    }
 }

@@ -18,6 +18,12 @@ pub const JOINT_DEVICE: &str = "joint controller";
 pub const MAX_TACTILE_RECONNECTS: u32 = 3;
 /// Device names used in error messages.
 pub const TACTILE_DEVICE: &str = "tactile controller";
+/// How far the control loop may run ahead of the tactile controller's clock, ms (one push
+/// frame period and a little): beyond it `advance` waits for the device.
+const DEVICE_LEAD_MS: f64 = 40.0;
+/// Joints that moved less than this since the previous cycle count as still, deg; then the
+/// cycle's tactile frame must have been captured after the joints were read.
+const STILL_DEG: f64 = 0.01;
 
 /// The real hand: a joint-controller link and a tactile-controller link.
 pub struct Sdh2Hand {
@@ -34,6 +40,35 @@ pub struct Sdh2Hand {
     start: Instant,
     next_cycle: Instant,
     stopped: bool,
+    clock: DeviceClock,
+    /// Joints of the previous cycle and the newest frame timestamp when they were read.
+    prev_joints: Option<JointVector>,
+    frame_ms_at_joints: Option<u32>,
+    still: bool,
+}
+
+/// The tactile controller's clock (frame timestamps, ms), unwrapped, and the device time the
+/// control loop has reached: time belongs to the device, so a lagging device (the virtual hand
+/// on a loaded machine) slows the loop down instead of changing what it sees.
+#[derive(Debug, Clone, Copy, Default)]
+struct DeviceClock {
+    last_raw_ms: Option<u32>,
+    now_ms: f64,
+    target_ms: Option<f64>,
+}
+
+impl DeviceClock {
+    fn observe(&mut self, raw_ms: Option<u32>) {
+        let Some(raw) = raw_ms else { return };
+        if let Some(last) = self.last_raw_ms {
+            // Wrapping difference; a jump backwards (a controller restart) is ignored.
+            let d = raw.wrapping_sub(last);
+            if d < u32::MAX / 2 {
+                self.now_ms += f64::from(d);
+            }
+        }
+        self.last_raw_ms = Some(raw);
+    }
 }
 
 fn sdh_err(e: LinkError) -> BackendError {
@@ -157,6 +192,10 @@ impl Sdh2Hand {
             start: Instant::now(),
             next_cycle: Instant::now(),
             stopped: false,
+            clock: DeviceClock::default(),
+            prev_joints: None,
+            frame_ms_at_joints: None,
+            still: false,
         };
         if let Err(e) = hand.power_on() {
             let _ = hand.stop();
@@ -283,12 +322,25 @@ impl HandBackend for Sdh2Hand {
         self.limits
     }
 
+    /// Actual angles; also notes the newest tactile timestamp at this moment, so that
+    /// `read_tactile` can insist on a frame captured after it when the joints are still.
     fn read_joints(&mut self) -> Result<JointVector, BackendError> {
-        if let Some(q) = self.fresh_actual.take() {
-            return Ok(q);
-        }
-        let deg = self.sdh.actual_angles().map_err(sdh_err)?;
-        Ok(clamp_actual(&self.limits, deg))
+        let q = match self.fresh_actual.take() {
+            Some(q) => q,
+            None => {
+                let deg = self.sdh.actual_angles().map_err(sdh_err)?;
+                clamp_actual(&self.limits, deg)
+            }
+        };
+        self.with_tactile(DsaLink::poll)?;
+        self.frame_ms_at_joints = self.dsa.newest_timestamp_ms();
+        self.still = self.prev_joints.is_some_and(|p| {
+            Axis::ALL
+                .iter()
+                .all(|&a| (p.get(a) - q.get(a)).abs().to_degrees() <= STILL_DEG)
+        });
+        self.prev_joints = Some(q);
+        Ok(q)
     }
 
     /// Sends all 7 targets with `tpap` (clamped into the limits; non-finite targets are
@@ -307,11 +359,31 @@ impl HandBackend for Sdh2Hand {
         Ok(())
     }
 
+    /// The newest frame. When the joints read still this cycle, a frame captured after they
+    /// were read (a newer controller timestamp): the controller judges "settled" on still
+    /// joints and then senses, so it never senses on a frame from before the move settled.
     fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
-        self.with_tactile(DsaLink::latest_frame)
+        let mut frame = self.with_tactile(DsaLink::latest_frame)?;
+        if self.still
+            && let Some(seen) = self.frame_ms_at_joints
+        {
+            let newer =
+                |f: &TactileFrame| f.timestamp_ms.wrapping_sub(seen).wrapping_sub(1) < u32::MAX / 2;
+            // Bounded: a controller whose clock stands still cannot hold the loop here.
+            for _ in 0..4 {
+                if newer(&frame) {
+                    break;
+                }
+                frame = self.with_tactile(DsaLink::wait_frame)?;
+            }
+        }
+        self.clock.observe(Some(frame.timestamp_ms));
+        Ok(frame)
     }
 
-    /// Waits in real time until the next control cycle, draining tactile input meanwhile.
+    /// Waits until the next control cycle, draining tactile input meanwhile: `dt_s` in real
+    /// time, and until the tactile controller's clock is within [`DEVICE_LEAD_MS`] of the
+    /// loop's device time (`dt_s` further than the previous cycle's).
     fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
         let dt = if dt_s.is_finite() && dt_s > 0.0 {
             Duration::from_secs_f64(dt_s.min(10.0))
@@ -325,13 +397,33 @@ impl HandBackend for Sdh2Hand {
             // Late: do not try to catch up with a burst of cycles.
             self.next_cycle = now;
         }
+        let target = self.clock.target_ms.map_or(self.clock.now_ms, |t| {
+            let t = t + dt.as_secs_f64() * 1000.0;
+            // Late too: the device went on meanwhile.
+            t.max(self.clock.now_ms - DEVICE_LEAD_MS)
+        });
+        self.clock.target_ms = Some(target);
+        let give_up = Instant::now() + dt + self.dsa.timeout();
         loop {
             self.with_tactile(DsaLink::poll)?;
+            self.clock.observe(self.dsa.newest_timestamp_ms());
             let now = Instant::now();
-            if now >= self.next_cycle {
+            let device_ready = self.clock.now_ms >= target - DEVICE_LEAD_MS;
+            if now >= self.next_cycle && device_ready {
                 return Ok(());
             }
-            std::thread::sleep((self.next_cycle - now).min(Duration::from_millis(5)));
+            if now >= give_up {
+                return Err(dsa_err(LinkError::Timeout {
+                    command: "tactile clock (frame timestamps stopped advancing)".into(),
+                    timeout_ms: (give_up - self.next_cycle).as_millis() as u64,
+                }));
+            }
+            let wait = if now < self.next_cycle {
+                self.next_cycle - now
+            } else {
+                Duration::from_millis(1)
+            };
+            std::thread::sleep(wait.min(Duration::from_millis(5)));
         }
     }
 

@@ -262,6 +262,16 @@ impl DsaLink {
         }
     }
 
+    /// The read timeout of this link.
+    pub fn timeout(&self) -> Duration {
+        self.timeout
+    }
+
+    /// Controller timestamp of the newest frame received so far, ms (its own clock).
+    pub fn newest_timestamp_ms(&self) -> Option<u32> {
+        self.latest.as_ref().map(|(f, _)| f.timestamp_ms)
+    }
+
     /// Wait (up to the timeout) for a frame newer than the last one returned.
     pub fn wait_frame(&mut self) -> Result<TactileFrame, LinkError> {
         let deadline = Instant::now() + self.timeout;

@@ -9,7 +9,10 @@
 //! - [`sdh_link`], [`dsa_link`]: typed commands with timeouts, 3 attempts and re-sync, frame
 //!   interleaving in push mode, newest-frame draining, tactile reconnect.
 //! - [`backend`]: [`Sdh2Hand`] (connect sequence, `tpap` + `m` per cycle, stop + power off on
-//!   `stop()` and on drop).
+//!   `stop()` and on drop). Time is the device's: `advance` also waits for the tactile
+//!   controller's clock (frame timestamps), and a cycle whose joints read still gets a frame
+//!   captured after they were read, so a lagging device slows the loop instead of changing
+//!   what the controller sees.
 //!
 //! On the real hand: `sdh2 run SCENARIO --backend sdh2 --port /dev/ttyUSB0 --tactile-port
 //! /dev/ttyUSB1` (RS232) or `--tcp 192.168.1.42` (Ethernet; `--sdh-port 23 --dsa-port 13000`

@@ -66,8 +66,12 @@ pub mod codes {
     pub const RANGE_ERROR: u8 = 24;
     /// Axis not powered.
     pub const AXIS_DISABLED: u8 = 28;
+    /// Command line too long.
+    pub const MAX_COMMANDLINE_EXCEEDED: u8 = 32;
     /// CRC error.
     pub const CRC_ERROR: u8 = 33;
+    /// No command in the line (the virtual firmware's reply to a blank line).
+    pub const NO_COMMAND: u8 = 34;
     /// Internal error.
     pub const INTERNAL: u8 = 35;
 }
@@ -255,6 +259,17 @@ impl LineAssembler {
             self.buf.push(byte);
         }
         None
+    }
+
+    /// Like [`LineAssembler::push`], but a line longer than [`MAX_LINE_LEN`] ends as
+    /// `Some(Err(MAX_LINE_LEN))` instead of vanishing, so that a device can answer every line.
+    pub fn push_checked(&mut self, byte: u8) -> Option<Result<String, usize>> {
+        if byte == b'\n' && self.overflowed {
+            self.buf.clear();
+            self.overflowed = false;
+            return Some(Err(MAX_LINE_LEN));
+        }
+        self.push(byte).map(Ok)
     }
 
     /// Bytes buffered of an unfinished line.
