@@ -71,13 +71,13 @@ fn sequential_move(mut fw: VirtualSdh, target: [f64; 7]) {
     let steps = (t / STEP_S).ceil() as usize;
     for k in 0..steps {
         fw.step(STEP_S).unwrap_or_else(|e| panic!("{e}"));
-        if k == steps / 2 {
+        if k == steps / 4 {
             positioning_seen = states(&mut fw).contains(&AxisState::Positioning);
         }
     }
     assert!(
         positioning_seen,
-        "axes not POSITIONING half-way through the move"
+        "axes not POSITIONING a quarter of the way through the move"
     );
     let actual = binary(&mut fw, BinaryCommand::Pos, None);
     for (i, (a, g)) in actual.iter().zip(&target).enumerate() {

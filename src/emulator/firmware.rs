@@ -27,6 +27,13 @@ pub const POSITION_TOLERANCE_DEG: f64 = 0.5;
 pub const SETTLE_S: f64 = 0.25;
 /// Below this speed an axis short of its target after [`SETTLE_S`] counts as blocked, deg/s.
 const BLOCKED_SPEED_DEG_S: f64 = 1.0;
+/// The position loop's integral zone, deg: within it the firmware servo removes the static
+/// error (the simulated finger sags about 0.9 deg under gravity on its soft joint motor);
+/// farther off (a finger squeezing an object) the correction is dropped, so contacts stay as
+/// compliant as on the simulator backend.
+const INTEGRAL_ZONE_DEG: f64 = 1.5;
+/// Integral gain, 1/s (a static error decays with a time constant of 1/gain).
+const INTEGRAL_GAIN_PER_S: f64 = 12.0;
 
 /// The firmware's state plus the simulated hand it drives.
 pub struct VirtualSdh {
@@ -49,6 +56,8 @@ pub struct VirtualSdh {
     arrived_s: [Option<f64>; NUM_AXES],
     /// Reference velocity of the velocity controllers, deg/s.
     ref_vel_deg_s: [f64; NUM_AXES],
+    /// The position loop's integral correction added to the set-point, deg.
+    integral_deg: [f64; NUM_AXES],
     /// Emit `@` debug lines before `m` replies (firmware before 0.0.3.1).
     pub debug_lines: bool,
     /// Absolute-encoder error added to reported angles, deg: `+e` on even axes, `-e` on odd
@@ -89,6 +98,7 @@ impl VirtualSdh {
             actual_vel_deg_s: [0.0; NUM_AXES],
             arrived_s: [Some(0.0); NUM_AXES],
             ref_vel_deg_s: [0.0; NUM_AXES],
+            integral_deg: [0.0; NUM_AXES],
             debug_lines: false,
             encoder_error_deg: 0.0,
             report: EmulatorReport::default(),
@@ -149,11 +159,19 @@ impl VirtualSdh {
                     (self.setpoint_deg[i] + self.ref_vel_deg_s[i] * dt_s).clamp(lower[i], upper[i]);
                 self.motion_target_deg[i] = self.setpoint_deg[i];
             }
+            let err = self.setpoint_deg[i] - self.actual_deg[i];
+            self.integral_deg[i] = if self.power[i] && err.abs() <= INTEGRAL_ZONE_DEG {
+                (self.integral_deg[i] + INTEGRAL_GAIN_PER_S * err * dt_s)
+                    .clamp(-INTEGRAL_ZONE_DEG, INTEGRAL_ZONE_DEG)
+            } else {
+                0.0
+            };
             let heat = if self.power[i] { 0.02 } else { -0.01 };
             self.temps_c[i] = (self.temps_c[i] + heat * dt_s).max(30.0);
         }
-        self.hand
-            .command_targets(&JointVector::from_deg(self.setpoint_deg))?;
+        let servo: [f64; NUM_AXES] =
+            std::array::from_fn(|i| self.setpoint_deg[i] + self.integral_deg[i]);
+        self.hand.command_targets(&JointVector::from_deg(servo))?;
         self.hand.advance(dt_s)?;
         let now = deg(&self.hand.read_joints()?);
         for ((vel, new), old) in self
