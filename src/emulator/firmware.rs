@@ -27,11 +27,14 @@ pub const POSITION_TOLERANCE_DEG: f64 = 0.5;
 pub const SETTLE_S: f64 = 0.25;
 /// Below this speed an axis short of its target after [`SETTLE_S`] counts as blocked, deg/s.
 const BLOCKED_SPEED_DEG_S: f64 = 1.0;
-/// The position loop's integral zone, deg: within it the firmware servo removes the static
-/// error (the simulated finger sags about 0.9 deg under gravity on its soft joint motor);
-/// farther off (a finger squeezing an object) the correction is dropped, so contacts stay as
-/// compliant as on the simulator backend.
+/// The position loop's integral zone, deg: within it the servo of a finger without contact
+/// removes the static error (the simulated finger sags about 0.9 deg under gravity on its
+/// soft joint motor). A finger whose pads sense contact, or one farther off, gets no
+/// correction, so grasps stay as compliant as on the simulator backend (an emulation choice:
+/// the real firmware's servo is not published).
 const INTEGRAL_ZONE_DEG: f64 = 1.5;
+/// A pad with a cell above this many counts is in contact (for the integral only).
+const CONTACT_COUNTS: u16 = 50;
 /// Integral gain, 1/s (a static error decays with a time constant of 1/gain).
 const INTEGRAL_GAIN_PER_S: f64 = 12.0;
 
@@ -67,6 +70,16 @@ pub struct VirtualSdh {
     pub report: EmulatorReport,
     /// Emulator clock, s.
     pub time_s: f64,
+}
+
+/// Whether SDH axis `i` moves a finger in contact (axis 0 turns fingers 0 and 2).
+fn axis_touches(i: usize, touching: &[bool; 3]) -> bool {
+    match i {
+        0 => touching[0] || touching[2],
+        1 | 2 => touching[0],
+        3 | 4 => touching[1],
+        _ => touching[2],
+    }
 }
 
 fn deg(q: &JointVector) -> [f64; NUM_AXES] {
@@ -137,6 +150,7 @@ impl VirtualSdh {
     /// controllers: at the reference velocity, within the limits), then step the hand.
     pub fn step(&mut self, dt_s: f64) -> Result<(), crate::backend::BackendError> {
         let (lower, upper) = (self.limits_deg(false), self.limits_deg(true));
+        let touching = self.fingers_touching();
         for i in 0..NUM_AXES {
             if self.power[i] && self.controller == 0 {
                 let max = self.velocity_deg_s[i].abs() * dt_s;
@@ -160,12 +174,13 @@ impl VirtualSdh {
                 self.motion_target_deg[i] = self.setpoint_deg[i];
             }
             let err = self.setpoint_deg[i] - self.actual_deg[i];
-            self.integral_deg[i] = if self.power[i] && err.abs() <= INTEGRAL_ZONE_DEG {
-                (self.integral_deg[i] + INTEGRAL_GAIN_PER_S * err * dt_s)
-                    .clamp(-INTEGRAL_ZONE_DEG, INTEGRAL_ZONE_DEG)
-            } else {
-                0.0
-            };
+            self.integral_deg[i] =
+                if self.power[i] && err.abs() <= INTEGRAL_ZONE_DEG && !axis_touches(i, &touching) {
+                    (self.integral_deg[i] + INTEGRAL_GAIN_PER_S * err * dt_s)
+                        .clamp(-INTEGRAL_ZONE_DEG, INTEGRAL_ZONE_DEG)
+                } else {
+                    0.0
+                };
             let heat = if self.power[i] { 0.02 } else { -0.01 };
             self.temps_c[i] = (self.temps_c[i] + heat * dt_s).max(30.0);
         }
@@ -185,6 +200,20 @@ impl VirtualSdh {
         self.actual_deg = now;
         self.time_s += dt_s;
         Ok(())
+    }
+
+    /// Which SDH fingers (0, 1 = thumb, 2) have a pad in contact in the hand's tactile frame.
+    fn fingers_touching(&mut self) -> [bool; 3] {
+        let Ok(frame) = self.hand.read_tactile() else {
+            return [false; 3];
+        };
+        let mut out = [false; 3];
+        for m in crate::tactile::MatrixLayout::all() {
+            if frame.matrix(&m).iter().any(|&c| c > CONTACT_COUNTS) {
+                out[m.index / 2] = true;
+            }
+        }
+        out
     }
 
     /// Position limits in degrees (`upper` or lower), rounded to 1e-6 deg so that an exact
