@@ -4,8 +4,8 @@
 
 use sdh2_testbed::backend::{BackendError, HandBackend};
 use sdh2_testbed::emulator::{
-    EmulateArgs, EmulatorConfig, EmulatorHandle, FaultChannel, KinematicHand,
-    POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh, spawn_with_factory,
+    EmulateArgs, EmulatorHandle, FaultChannel, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S,
+    VirtualSdh, spawn_with_factory,
 };
 use sdh2_testbed::hand::{JointLimits, JointVector};
 use sdh2_testbed::hw::sdh_binary::{BinaryCommand, BinaryRequest};

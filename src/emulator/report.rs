@@ -67,6 +67,12 @@ pub struct EmulatorReport {
 }
 
 impl EmulatorReport {
+    /// A new client starts on a fresh world: its first target is not a step from the
+    /// previous client's last one.
+    pub fn start_client(&mut self) {
+        self.last_targets = None;
+    }
+
     /// Log one command; target commands (`p`, `tpap`) are checked against `limits`.
     pub fn record(&mut self, rec: CommandRecord, limits: &JointLimits) {
         self.command_count += 1;

@@ -381,6 +381,7 @@ fn reset_world(s: &Shared) -> bool {
             let mut fw = lock(&s.sdh);
             fw.replace_hand(hand);
             fw.report.resets += 1;
+            fw.report.start_client();
             true
         }
         Err(e) => {
