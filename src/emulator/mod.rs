@@ -11,6 +11,7 @@
 mod faults;
 mod firmware;
 mod kinematic;
+mod probe;
 mod report;
 mod server;
 mod tactile;
