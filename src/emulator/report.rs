@@ -57,6 +57,8 @@ pub struct EmulatorReport {
     pub max_target_step_deg: f64,
     /// Connections accepted on (joint, tactile) channels.
     pub connections: [u64; 2],
+    /// Times a new joint-controller connection started from a fresh world.
+    pub resets: u64,
     /// Faults injected.
     pub faults_injected: u64,
     /// Largest lag of the simulation behind (scaled) real time, s.
@@ -65,6 +67,12 @@ pub struct EmulatorReport {
 }
 
 impl EmulatorReport {
+    /// A new client starts on a fresh world: its first target is not a step from the
+    /// previous client's last one.
+    pub fn start_client(&mut self) {
+        self.last_targets = None;
+    }
+
     /// Log one command; target commands (`p`, `tpap`) are checked against `limits`.
     pub fn record(&mut self, rec: CommandRecord, limits: &JointLimits) {
         self.command_count += 1;
