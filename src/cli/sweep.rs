@@ -238,6 +238,21 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
             config: args.hardware.validate().map_err(bad)?,
         }),
     };
+    if args.backend == BackendKind::Sdh2 {
+        // The world of a real or virtual hand is not the client's to change.
+        let world = campaign
+            .set
+            .iter()
+            .map(|(p, _)| p.to_string())
+            .chain(campaign.vary.iter().map(|v| v.path.to_string()))
+            .find(|p| p.starts_with("world."));
+        if let Some(p) = world {
+            return Err(bad(format!(
+                "{}: the campaign changes `{p}`, which the sdh2 backend cannot apply (the world is the hand's, or the emulator's `--scenario`); vary controller or control fields only",
+                campaign_path.display()
+            )));
+        }
+    }
     let paths: Vec<String> = campaign.vary.iter().map(|v| v.path.to_string()).collect();
     let manifest = Manifest {
         campaign: campaign.name.clone(),
