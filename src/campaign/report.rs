@@ -65,6 +65,24 @@ pub struct Throughput {
     pub peak_rss_mib: Option<f64>,
 }
 
+impl Throughput {
+    /// `runs_executed` runs in `elapsed_s` on `jobs` workers (runs_per_s derived; 0 when no
+    /// time passed).
+    pub fn new(runs_executed: u64, elapsed_s: f64, jobs: usize, peak_rss_mib: Option<f64>) -> Self {
+        Throughput {
+            runs_executed,
+            elapsed_s,
+            runs_per_s: if elapsed_s > 0.0 {
+                runs_executed as f64 / elapsed_s
+            } else {
+                0.0
+            },
+            jobs,
+            peak_rss_mib,
+        }
+    }
+}
+
 /// `report.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {

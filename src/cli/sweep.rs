@@ -361,17 +361,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
     let (rows, _) = read_rows(&rows_path, &manifest.columns).map_err(bad)?;
     let rows = dedup(rows, &rows_path.display().to_string())?;
     let executed = rows.len().saturating_sub(done.len()) as u64;
-    let throughput = Throughput {
-        runs_executed: executed,
-        elapsed_s,
-        runs_per_s: if elapsed_s > 0.0 {
-            executed as f64 / elapsed_s
-        } else {
-            0.0
-        },
-        jobs,
-        peak_rss_mib: peak_rss_mib(),
-    };
+    let throughput = Throughput::new(executed, elapsed_s, jobs, peak_rss_mib());
     let report = Report::new(
         &campaign.name,
         &base.name,
@@ -495,17 +485,7 @@ fn merge(m: &MergeArgs) -> Result<u8, SweepError> {
             &missing[..missing.len().min(10)]
         );
     }
-    let throughput = Throughput {
-        runs_executed: executed,
-        elapsed_s,
-        runs_per_s: if elapsed_s > 0.0 {
-            executed as f64 / elapsed_s
-        } else {
-            0.0
-        },
-        jobs,
-        peak_rss_mib: rss,
-    };
+    let throughput = Throughput::new(executed, elapsed_s, jobs, rss);
     let report = Report::new(
         &first.campaign,
         &first.scenario,

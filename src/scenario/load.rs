@@ -87,12 +87,7 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
             source_line,
         }
     })?;
-    validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
-        path: path.to_owned(),
-        field,
-        problem,
-    })?;
-    Ok(scenario)
+    validated(scenario, path)
 }
 
 /// Build and validate a scenario from an already parsed TOML table (a campaign's sampled
@@ -106,6 +101,11 @@ pub fn scenario_from_table(table: toml::Table, path: &Path) -> Result<Scenario, 
                 field: "(structure)".to_owned(),
                 problem: e.message().trim().to_owned(),
             })?;
+    validated(scenario, path)
+}
+
+/// `scenario` if it passes validation; otherwise the offending field of `path`.
+fn validated(scenario: Scenario, path: &Path) -> Result<Scenario, ScenarioError> {
     validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
         path: path.to_owned(),
         field,
