@@ -22,13 +22,13 @@ fn step(p: &ControllerParams, q: PlanarJoints, cgx: [f64; 2], k: u32) -> f64 {
     let qc = comfort_index(&q);
     let input = StepInput {
         k,
-        commanded: q,
+        joints: q,
         cgx_mm: cgx,
         grasp_force_n: 2.0,
-        commanded_distance_mm: dist,
+        distance_mm: dist,
     };
     match plan_step(p, &input) {
-        Ok(plan) => qc + plan.commanded_distance_mm,
+        Ok(plan) => qc + plan.distance_mm,
         Err(_) => qc,
     }
 }

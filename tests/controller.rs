@@ -4,7 +4,7 @@
 mod support;
 
 use sdh2_testbed::controller::{
-    Controller, ControllerParams, Event, ForceAction, Observation, StepInput, StepRecord,
+    Controller, ControllerParams, Event, ForceAction, Observation, Phase, StepInput, StepRecord,
     StopReason, plan_step,
 };
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
@@ -156,16 +156,24 @@ fn force_regulation_fires_in_both_directions() {
     let d: Vec<(f64, f64)> = log
         .records
         .iter()
-        .map(|r| (r.commanded_distance_mm, r.grasp_force_n))
+        .map(|r| (r.distance_mm, r.planned_distance_mm))
         .collect();
+    // d_(k+1) is planned from the sensed d_k: planned(k+1) - sensed(k) is -lambda, 0 or
+    // +lambda.
     let squeezes = d
         .windows(2)
-        .filter(|w| (w[1].0 - w[0].0 + 1.0).abs() < 1e-9)
+        .filter(|w| (w[1].1 - w[0].0 + 1.0).abs() < 1e-9)
         .count();
     let releases = d
         .windows(2)
-        .filter(|w| (w[1].0 - w[0].0 - 1.0).abs() < 1e-9)
+        .filter(|w| (w[1].1 - w[0].0 - 1.0).abs() < 1e-9)
         .count();
+    assert!(
+        d.windows(2).all(|w| [-1.0, 0.0, 1.0]
+            .iter()
+            .any(|l| (w[1].1 - w[0].0 - l).abs() < 1e-9)),
+        "a planned distance is not the sensed one plus -lambda, 0 or +lambda: {d:?}"
+    );
     assert!(
         squeezes >= 1 && releases >= 1,
         "squeezes {squeezes}, releases {releases}, stop {:?}: {d:?}",
@@ -299,7 +307,7 @@ fn growing_distance_ends_unreachable() {
 #[test]
 fn worsened_quality_rolls_back_to_the_previous_contacts() {
     let p = params();
-    let good = frozen_observation([20.0, 10.0, 20.0, 10.0], [10.0, 10.0], 2.0);
+    let good = frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
     let mut c = grasped(p, &good);
     let mut first_targets = None;
     for _ in 0..200 {
@@ -315,7 +323,7 @@ fn worsened_quality_rolls_back_to_the_previous_contacts() {
     }
     let step0 = first_targets.unwrap_or_else(|| panic!("step 0 never accepted"));
     // Now the hand reports joints further from 0: Qc worsens at the next step.
-    let worse = frozen_observation([25.0, 10.0, 20.0, 10.0], [10.0, 10.0], 2.0);
+    let worse = frozen_observation([-12.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
     let mut stop = None;
     for _ in 0..500 {
         let cmd = c.update(&worse);
@@ -336,6 +344,73 @@ fn worsened_quality_rolls_back_to_the_previous_contacts() {
     assert_eq!(targets, grasp_targets);
 }
 
+/// The named guard against spurious worsening: one worse reading followed by a good one is
+/// re-sensed and the run goes on; without the guard (the paper's rule) it stops at once.
+#[test]
+fn worsening_resense_guard_ignores_a_single_worse_reading() {
+    let good = frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
+    let worse = frozen_observation([-12.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
+    for resenses in [0, 1] {
+        let p = ControllerParams {
+            worsening_resenses: resenses,
+            ..params()
+        };
+        let mut c = grasped(p, &good);
+        let mut accepted = 0;
+        for _ in 0..200 {
+            let cmd = c.update(&good);
+            if cmd
+                .events
+                .iter()
+                .any(|e| matches!(e, Event::StepAccepted(_)))
+            {
+                accepted += 1;
+                break;
+            }
+        }
+        assert_eq!(accepted, 1, "step 0 never accepted");
+        // Feed the worse reading until the controller has sensed it once.
+        let mut outcome = None;
+        for _ in 0..200 {
+            c.update(&worse);
+            match c.phase() {
+                Phase::Settling { ticks: 0 } => {
+                    outcome = Some("resensing");
+                    break;
+                }
+                Phase::RollingBack { .. } | Phase::Done(_) => {
+                    outcome = Some("stopping");
+                    break;
+                }
+                _ => {}
+            }
+        }
+        let expected = if resenses == 0 {
+            "stopping"
+        } else {
+            "resensing"
+        };
+        assert_eq!(outcome, Some(expected), "worsening_resenses = {resenses}");
+        if resenses == 0 {
+            continue;
+        }
+        // The re-sensed reading is good again: step 1 is accepted and the run goes on.
+        let mut next = None;
+        for _ in 0..200 {
+            let cmd = c.update(&good);
+            if let Some(e) = cmd.events.iter().find_map(|e| match e {
+                Event::StepAccepted(r) => Some(r.k),
+                _ => None,
+            }) {
+                next = Some(e);
+                break;
+            }
+            assert!(c.stop_reason().is_none(), "{:?}", c.stop_reason());
+        }
+        assert_eq!(next, Some(1));
+    }
+}
+
 /// The known hazard: with the distal joint nearly straight (rho near 180 deg) a 1 mm change of
 /// the contact distance needs several degrees of follower motion. The step bound stops it;
 /// the same move away from the singular pose is small.
@@ -346,14 +421,14 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
     // rho = 90 + 65.9 + 23.5 = 179.4 deg.
     let singular = StepInput {
         k: 0,
-        commanded: PlanarJoints::from_deg([30.0, -10.0, 30.0, -23.5]),
+        joints: PlanarJoints::from_deg([30.0, -10.0, 30.0, -23.5]),
         cgx_mm: [16.0, 16.0],
         grasp_force_n: 0.5, // below Fmin: squeeze by lambda = 1 mm
-        commanded_distance_mm: 0.0,
+        distance_mm: 0.0,
     };
     let d0 = {
         use sdh2_testbed::kinematics::fk;
-        let q = singular.commanded;
+        let q = singular.joints;
         let (a, b) = q.finger(Finger::F1);
         let (e, f) = q.finger(Finger::F2);
         let p1 = fk(Finger::F1, a, b, 16.0)
@@ -365,7 +440,7 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
         (p1 - p2).norm()
     };
     let singular = StepInput {
-        commanded_distance_mm: d0,
+        distance_mm: d0,
         ..singular
     };
     match plan_step(&p, &singular) {
@@ -387,7 +462,7 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
     };
     if let Ok(plan) = plan_step(&loose, &singular) {
         assert_eq!(plan.force_action, ForceAction::Squeeze);
-        let moved = (plan.targets.to_deg()[3] - singular.commanded.to_deg()[3]).abs();
+        let moved = (plan.targets.to_deg()[3] - singular.joints.to_deg()[3]).abs();
         assert!(moved > 3.0, "{moved}");
     }
 }

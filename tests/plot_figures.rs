@@ -1,7 +1,7 @@
 //! The paper's figures as SVG: written for synthetic records, and a typed error for a bad dir.
 
 use sdh2_testbed::controller::StepRecord;
-use sdh2_testbed::plot::{JOINTS_FILE, PlotError, QC_FILE, write_figures};
+use sdh2_testbed::plot::{DISTANCE_FILE, JOINTS_FILE, PlotError, QC_FILE, write_figures};
 
 fn records(n: u32) -> Vec<StepRecord> {
     (0..n)
@@ -19,6 +19,7 @@ fn records(n: u32) -> Vec<StepRecord> {
                 normals: [[1.0, 0.0], [-1.0, 0.0]],
                 distance_mm: 46.0,
                 commanded_distance_mm: 46.0,
+                planned_distance_mm: 46.0,
             }
         })
         .collect()
@@ -29,7 +30,14 @@ fn figures_are_svg_with_every_series() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("figs/nested");
     let paths = write_figures(&records(12), &out, "cylinder").unwrap();
-    assert_eq!(paths, vec![out.join(QC_FILE), out.join(JOINTS_FILE)]);
+    assert_eq!(
+        paths,
+        vec![
+            out.join(QC_FILE),
+            out.join(JOINTS_FILE),
+            out.join(DISTANCE_FILE)
+        ]
+    );
 
     let qc = std::fs::read_to_string(&paths[0]).unwrap();
     assert!(qc.starts_with("<svg") && qc.trim_end().ends_with("</svg>"));
@@ -46,6 +54,10 @@ fn figures_are_svg_with_every_series() {
     for color in ["#FF0000", "#0000FF", "#000000", "#009600"] {
         assert!(joints.contains(color), "joints.svg lacks colour {color}");
     }
+
+    let distance = std::fs::read_to_string(&paths[2]).unwrap();
+    assert!(distance.contains("sensed d") && distance.contains("commanded d"));
+    assert!(distance.matches("<polyline").count() >= 2);
 
     // Same input, same bytes.
     let again = write_figures(&records(12), &dir.path().join("again"), "cylinder").unwrap();

@@ -99,6 +99,7 @@ fn record(path: &Path) {
                 normals: [[1.0, 0.0], [-1.0, 0.0]],
                 distance_mm: 46.0,
                 commanded_distance_mm: 46.0,
+                planned_distance_mm: 46.0,
             })
             .unwrap();
         }

@@ -70,10 +70,35 @@ fn paper_criteria(name: &str, min_drop: f64) {
         size(&joints[steps]) < size(&joints[0]),
         "{name}: joints did not move toward 0"
     );
-    for key in ["grasp_force_n", "cgx_mm"] {
+    for key in [
+        "grasp_force_n",
+        "cgx_mm",
+        "distance_mm",
+        "commanded_distance_mm",
+    ] {
         assert_eq!(v[key].as_array().map(Vec::len), Some(steps + 1), "{key}");
     }
     assert!(v["sim_time_s"].as_f64().unwrap_or(0.0) > 0.0);
+    // Like the paper's experiments, the joints start far from the centre of their range.
+    assert!(
+        (0.07..=0.12).contains(&qc[0]),
+        "{name}: the initial grasp has Qc {:.4}, expected 0.07-0.12",
+        qc[0]
+    );
+    // Stiff servos: what the encoders report stays close to what was commanded.
+    let (d, dc) = (
+        floats(&v["distance_mm"]),
+        floats(&v["commanded_distance_mm"]),
+    );
+    let gap = d
+        .iter()
+        .zip(&dc)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        gap <= 3.0,
+        "{name}: commanded and sensed contact distances differ by {gap:.2} mm at an accepted step"
+    );
 }
 
 #[test]

@@ -44,7 +44,9 @@ fn trace(facet_deg: f64) -> Vec<f64> {
     let m = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
     let mut hand = ok(SimHand::new(&c));
     let mut press = q;
-    press[1] += 3.0;
+    // 0.5 deg past the touch: the stiff servos squeeze the pad by about 1 mm (with the soft
+    // servos of before, 3 deg gave a similar force).
+    press[1] += 0.5;
     ok(hand.command_targets(&JointVector::from_deg(press)));
     let pitch = |t: f64| -15.0 + 30.0 * t;
     ok(hand.move_fixture(c.object.position_mm, [0.0, pitch(0.0), 0.0]));

@@ -36,6 +36,14 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
     p
 }
 
+/// Among the first 12 runs of each shipped object campaign (docs/campaigns/<name>/runs.csv,
+/// the rows are deterministic) the full campaigns measured: cylinder 9 met, 0 dropped;
+/// ellipsoid 10 met, 2 dropped; two-curvature 11 met, 0 dropped. The floors allow one run
+/// less, the drop bounds no more drops.
+const CYLINDER: (usize, u64) = (8, 0);
+const ELLIPSOID: (usize, u64) = (9, 2);
+const TWO_CURVATURE: (usize, u64) = (10, 0);
+
 /// A quick campaign: few manipulation steps, so each run takes a fraction of a second.
 const QUICK: &str = r#"runs = 6
 seed = 11
@@ -107,8 +115,11 @@ fn shipped_campaigns_load() {
         [
             "controller_params",
             "cylinder",
+            "cylinder_resense",
             "ellipsoid",
             "parity_cylinder",
+            "push_grasp_axis",
+            "push_in_plane",
             "two_curvature"
         ]
     );
@@ -550,4 +561,46 @@ fn small_cylinder_campaign_reports_its_rows() {
         k >= 8,
         "only {k} of 20 runs met their expected outcome: {rows:?}"
     );
+}
+
+/// The first runs of each object's shipped campaign (placement +-6 mm, size +-15 %, mass,
+/// friction, tactile noise): the success rate must not fall below what the full campaign
+/// measured for these rows (see `docs/campaigns/<name>/runs.csv`), nor the drops rise.
+fn object_campaign_prefix(name: &str, runs: usize, (min_met, max_drops): (usize, u64)) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    let file = root().join("campaigns").join(format!("{name}.toml"));
+    let o = sdh2(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--runs",
+        &runs.to_string(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let rep = report(&out);
+    assert_eq!(rep["ok"], runs as u64, "{rep}");
+    let drops = rep["object_dropped"].as_u64().unwrap();
+    assert!(drops <= max_drops, "{name}: {drops} objects dropped: {rep}");
+    let met = rep["met"].as_u64().unwrap() as usize;
+    assert!(
+        met >= min_met,
+        "{name}: {met} of the first {runs} runs met their expected outcome, at least {min_met} expected: {rep}"
+    );
+}
+
+#[test]
+fn cylinder_campaign_prefix_meets_its_measured_rate() {
+    object_campaign_prefix("cylinder", 12, CYLINDER);
+}
+
+#[test]
+fn ellipsoid_campaign_prefix_meets_its_measured_rate() {
+    object_campaign_prefix("ellipsoid", 12, ELLIPSOID);
+}
+
+#[test]
+fn two_curvature_campaign_prefix_meets_its_measured_rate() {
+    object_campaign_prefix("two_curvature", 12, TWO_CURVATURE);
 }

@@ -44,7 +44,10 @@ pub struct Controller {
     params: ControllerParams,
     phase: Phase,
     commanded: PlanarJoints,
-    commanded_distance_mm: f64,
+    /// d_k planned for the step being settled (None before step 0).
+    planned_distance_mm: Option<f64>,
+    /// Re-sensings spent on the current step's worse reading.
+    resenses: u32,
     last: Option<Accepted>,
     k: u32,
     prev_joints: Option<JointVector>,
@@ -68,7 +71,8 @@ impl Controller {
             params,
             phase: Phase::Opening,
             commanded,
-            commanded_distance_mm: 0.0,
+            planned_distance_mm: None,
+            resenses: 0,
             last: None,
             k: 0,
             prev_joints: None,
@@ -265,9 +269,7 @@ impl Controller {
             unreachable!("both set above")
         };
         let qc = comfort_index(&q);
-        if self.k == 0 {
-            self.commanded_distance_mm = contact_distance_mm(k1.point, k2.point);
-        }
+        let distance_mm = contact_distance_mm(c1.point, c2.point);
         let forces = obs.pads.map(|c| c.force_n);
         let record = StepRecord {
             k: self.k,
@@ -279,21 +281,29 @@ impl Controller {
             cgx_mm: cgx,
             contacts_mm: [[c1.point.x, c1.point.y], [c2.point.x, c2.point.y]],
             normals: [[c1.normal.x, c1.normal.y], [c2.normal.x, c2.normal.y]],
-            distance_mm: contact_distance_mm(c1.point, c2.point),
-            commanded_distance_mm: self.commanded_distance_mm,
+            distance_mm,
+            commanded_distance_mm: contact_distance_mm(k1.point, k2.point),
+            planned_distance_mm: self.planned_distance_mm.unwrap_or(distance_mm),
         };
         if let Some(prev) = self.last
             && qc > prev.record.qc + p.qc_tolerance
         {
+            if self.resenses < p.worsening_resenses {
+                // The named guard: settle once more and read again before believing it.
+                self.resenses += 1;
+                self.phase = Phase::Settling { ticks: 0 };
+                return self.command(Vec::new());
+            }
             let reason = StopReason::QualityWorsened {
                 previous_qc: prev.record.qc,
                 qc,
             };
             self.commanded = prev.commanded;
-            self.commanded_distance_mm = prev.record.commanded_distance_mm;
+            self.planned_distance_mm = Some(prev.record.planned_distance_mm);
             self.phase = Phase::RollingBack { ticks: 0, reason };
             return self.command(Vec::new());
         }
+        self.resenses = 0;
         self.last = Some(Accepted {
             record,
             commanded: self.commanded,
@@ -304,15 +314,15 @@ impl Controller {
         }
         let input = StepInput {
             k: self.k,
-            commanded: self.commanded,
+            joints: q,
             cgx_mm: cgx,
             grasp_force_n: record.grasp_force_n,
-            commanded_distance_mm: self.commanded_distance_mm,
+            distance_mm,
         };
         match plan_step(&p, &input) {
             Ok(plan) => {
                 self.commanded = plan.targets;
-                self.commanded_distance_mm = plan.commanded_distance_mm;
+                self.planned_distance_mm = Some(plan.distance_mm);
                 self.k += 1;
                 self.phase = Phase::Settling { ticks: 0 };
                 self.command(std::mem::take(&mut events))

@@ -47,6 +47,11 @@ pub struct ControllerParams {
     pub max_steps: u32,
     /// Tolerance on "Qc worsened": Qc_k > Qc_(k-1) + this stops the run.
     pub qc_tolerance: f64,
+    /// Guard against spurious worsening: when Qc_k > Qc_(k-1), wait for the hand to settle
+    /// and sense again, up to this many times, and stop only if Qc is still worse. 0 is the
+    /// paper's rule (stop on the first worse reading). Default 0.
+    #[serde(default)]
+    pub worsening_resenses: u32,
     /// A pad with less force than this counts as not in contact; during the grasp each
     /// finger approaches until its pad reads this much, then both squeeze together, N.
     pub contact_min_force_n: f64,
@@ -78,6 +83,7 @@ impl Default for ControllerParams {
             max_follower_step_deg: 3.0,
             max_steps: 300,
             qc_tolerance: 0.0,
+            worsening_resenses: 0,
             contact_min_force_n: 0.05,
             open_deg: [-20.0, -20.0, -20.0, -20.0],
             close_step_deg: [0.05, 0.0, 0.05, 0.0],
@@ -142,6 +148,12 @@ impl ControllerParams {
             });
         }
         check("qc_tolerance", self.qc_tolerance, 0.0, 1.0)?;
+        if self.worsening_resenses > 100 {
+            return Err(ParamError {
+                field: "worsening_resenses",
+                problem: format!("must be at most 100, got {}", self.worsening_resenses),
+            });
+        }
         check("contact_min_force_n", self.contact_min_force_n, 0.0, 1000.0)?;
         for v in self.open_deg {
             check("open_deg", v, -90.0, 90.0)?;

@@ -2,11 +2,11 @@
 //! independent finger toward 0 (Eq. 19-20, per joint), expected contacts (Eq. 21), follower
 //! IK, and the friction, workspace and step-size checks.
 //!
-//! The algorithm runs on the *commanded* configuration: with position-controlled joints of
-//! finite stiffness the commanded fingertips sit slightly inside the object, and that offset
-//! is what produces the grasp force. Planning from the commanded joints (with the sensed
-//! `cgx`) keeps the offset, and the contact distance d regulated by Eq. 18 is the commanded
-//! one. On a perfectly stiff hand commanded and sensed coincide and this is exactly the paper.
+//! The algorithm runs on the *sensed* configuration, as the paper does: the joints the
+//! encoders report and the barycentres the pads report. The SDH2's servos are stiff, so the
+//! grasp force comes from the pads' compression: the sensed contacts (on the uncompressed
+//! pad surfaces) sit inside the object by that compression, and the regulated distance d of
+//! Eq. 18 shrinks or grows it.
 
 use super::params::ControllerParams;
 use super::types::StopReason;
@@ -19,14 +19,14 @@ use crate::kinematics::{Contact, IkError, fk, ik};
 pub struct StepInput {
     /// Step index k (the independent finger is f1 on even k, f2 on odd k).
     pub k: u32,
-    /// Commanded joints at step k, rad.
-    pub commanded: PlanarJoints,
+    /// Sensed joints at step k, rad.
+    pub joints: PlanarJoints,
     /// Sensed [cgx1, cgx2], mm.
     pub cgx_mm: [f64; 2],
     /// Sensed grasp force F_k, N.
     pub grasp_force_n: f64,
-    /// Commanded contact distance d_k, mm.
-    pub commanded_distance_mm: f64,
+    /// Sensed contact distance d_k, mm.
+    pub distance_mm: f64,
 }
 
 /// The force regulation decision of Eq. 18 (sign corrected).
@@ -51,7 +51,7 @@ pub struct StepPlan {
     /// Force regulation decision.
     pub force_action: ForceAction,
     /// d_(k+1), mm.
-    pub commanded_distance_mm: f64,
+    pub distance_mm: f64,
     /// Expected contacts [f1, f2].
     pub expected: [Contact; 2],
     /// Friction test at the expected contacts.
@@ -87,16 +87,16 @@ pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, St
         ForceAction::Hold => 0.0,
         ForceAction::Release => p.lambda_mm,
     };
-    let d_next = (input.commanded_distance_mm + delta).max(0.0);
+    let d_next = (input.distance_mm + delta).max(0.0);
 
     let step = p.joint_step_deg.to_radians();
-    let (ip, id) = input.commanded.finger(ind);
+    let (ip, id) = input.joints.finger(ind);
     let (ip, id) = (toward_zero(ip, step), toward_zero(id, step));
     let cgx_ind = input.cgx_mm[ind.index()];
     let cgx_fol = input.cgx_mm[fol.index()];
     let lost = |finger| StopReason::ContactLost { finger };
     let p_ind = fk(ind, ip, id, cgx_ind).map_err(|_| lost(ind))?;
-    let (fp, fd) = input.commanded.finger(fol);
+    let (fp, fd) = input.joints.finger(fol);
     let p_fol_now = fk(fol, fp, fd, cgx_fol).map_err(|_| lost(fol))?;
 
     // Eq. 21: the segment keeps pointing at the follower's old contact.
@@ -135,14 +135,14 @@ pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, St
             alpha_deg: friction.alpha_rad.to_degrees(),
         });
     }
-    let mut targets = input.commanded;
+    let mut targets = input.joints;
     targets.set_finger(ind, ip, id);
     targets.set_finger(fol, sol.prox_rad, sol.dist_rad);
     Ok(StepPlan {
         targets,
         independent: ind,
         force_action: action,
-        commanded_distance_mm: d_next,
+        distance_mm: d_next,
         expected: [c1, c2],
         friction,
     })

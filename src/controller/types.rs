@@ -61,10 +61,13 @@ pub struct StepRecord {
     pub contacts_mm: [[f64; 2]; 2],
     /// Outward normals at [P1, P2], world.
     pub normals: [[f64; 2]; 2],
-    /// d_k (Eq. 16) between the sensed contacts, mm.
+    /// d_k (Eq. 16) between the sensed contacts, mm: what the controller regulates.
     pub distance_mm: f64,
-    /// The commanded contact distance the controller regulates, mm.
+    /// The contact distance of the commanded joints (same cgx), mm: differs from
+    /// `distance_mm` by what the servos fall short of their targets.
     pub commanded_distance_mm: f64,
+    /// d_k as planned at step k-1 (d_(k-1) + delta_d of Eq. 18; d_0 at k = 0), mm.
+    pub planned_distance_mm: f64,
 }
 
 impl StepRecord {

@@ -1,4 +1,5 @@
-//! `qc.svg` (Fig. 8/10/15) and `joints.svg` (Fig. 9/14/16) from a run's accepted steps.
+//! `qc.svg` (Fig. 8/10/15), `joints.svg` (Fig. 9/14/16) and `distance.svg` (sensed and
+//! commanded contact distance) from a run's accepted steps.
 
 use crate::controller::StepRecord;
 use plotters::prelude::*;
@@ -10,6 +11,8 @@ use thiserror::Error;
 pub const QC_FILE: &str = "qc.svg";
 /// File name of the joint figure.
 pub const JOINTS_FILE: &str = "joints.svg";
+/// File name of the contact-distance figure (sensed and commanded).
+pub const DISTANCE_FILE: &str = "distance.svg";
 
 /// Figure size, pixels.
 const SIZE_PX: (u32, u32) = (800, 500);
@@ -57,7 +60,7 @@ pub enum PlotError {
     },
 }
 
-/// Write `qc.svg` and `joints.svg` for `records` into `dir` (created if missing) and return
+/// Write `qc.svg`, `joints.svg` and `distance.svg` for `records` into `dir` (created if missing) and return
 /// their paths. Non-finite values are left out of the curves.
 pub fn write_figures(
     records: &[StepRecord],
@@ -105,7 +108,30 @@ pub fn write_figures(
         &series,
     )?;
     write(&joints_path, &svg)?;
-    Ok(vec![qc_path, joints_path])
+
+    let distance_path = dir.join(DISTANCE_FILE);
+    let pick = |f: fn(&StepRecord) -> f64| -> Vec<(f64, f64)> {
+        records.iter().map(|r| (f64::from(r.k), f(r))).collect()
+    };
+    let svg = render(
+        &distance_path,
+        &format!("{title}: contact distance"),
+        "d (mm)",
+        &[
+            Series {
+                name: "sensed d",
+                color: BLACK,
+                points: pick(|r| r.distance_mm),
+            },
+            Series {
+                name: "commanded d",
+                color: RED,
+                points: pick(|r| r.commanded_distance_mm),
+            },
+        ],
+    )?;
+    write(&distance_path, &svg)?;
+    Ok(vec![qc_path, joints_path, distance_path])
 }
 
 fn write(path: &Path, svg: &str) -> Result<(), PlotError> {

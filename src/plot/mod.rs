@@ -6,4 +6,4 @@ mod figures;
 
 pub use campaign::{success_file, write_campaign_figures};
 
-pub use figures::{JOINTS_FILE, PlotError, QC_FILE, write_figures};
+pub use figures::{DISTANCE_FILE, JOINTS_FILE, PlotError, QC_FILE, write_figures};

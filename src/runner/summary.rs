@@ -29,8 +29,10 @@ pub struct RunSummary {
     pub grasp_force_n: Vec<f64>,
     /// Sensed [cgx1, cgx2] per accepted step, mm.
     pub cgx_mm: Vec<[f64; 2]>,
-    /// Contact distance d per accepted step, mm.
+    /// Sensed contact distance d per accepted step, mm.
     pub distance_mm: Vec<f64>,
+    /// Contact distance of the commanded joints per accepted step, mm.
+    pub commanded_distance_mm: Vec<f64>,
     /// Backend time of the whole run, s.
     pub sim_time_s: f64,
     /// Whether the scenario's expected outcome was met.
@@ -69,6 +71,7 @@ impl RunSummary {
             grasp_force_n: r.iter().map(|s| s.grasp_force_n).collect(),
             cgx_mm: r.iter().map(|s| s.cgx_mm).collect(),
             distance_mm: r.iter().map(|s| s.distance_mm).collect(),
+            commanded_distance_mm: r.iter().map(|s| s.commanded_distance_mm).collect(),
             sim_time_s: outcome.time_s,
             expected_met: check.met(),
             failures: check.failures,

@@ -9,11 +9,12 @@ use super::skin::{SkinSample, object_sdf_mm, skin_samples};
 /// The skin model only looks this far (mm, along and across the pad) beyond the solver's
 /// contact points for the patch.
 const SKIN_SEARCH_MM: f64 = 10.0;
-use super::world::{BuildError, RawContact, World, mm};
+use super::servo::Reference;
+use super::world::{BuildError, RawContact, World, mm, motor_options};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
-use crate::hand::{Axis, JointLimits, JointVector};
+use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::tactile::{MatrixLayout, TactileFrame};
 use nalgebra::Point3;
 use rapier3d::prelude::{RigidBodyType, Vector};
@@ -128,7 +129,9 @@ pub struct SimHand {
     patch: PatchModel,
     limits: JointLimits,
     commanded: JointVector,
-    servo: JointVector,
+    servo: [Reference; NUM_AXES],
+    /// Integral action of each servo, as a target offset, rad.
+    integral_rad: [f64; NUM_AXES],
     steps: u64,
     owed_s: f64,
     released: bool,
@@ -160,7 +163,8 @@ impl SimHand {
             patch: PatchModel::new(config.tactile, config.seed),
             limits: JointLimits::sdh2(),
             commanded: q0,
-            servo: q0,
+            servo: Axis::ALL.map(|a| Reference::at(q0.get(a))),
+            integral_rad: [0.0; NUM_AXES],
             steps: 0,
             owed_s: 0.0,
             released: config.physics.object_release_force_n <= 0.0,
@@ -179,18 +183,23 @@ impl SimHand {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.physics.dt_s;
         for a in Axis::ALL {
-            let v_max = match a {
-                Axis::Base => self.config.physics.base_motor.velocity_limit_deg_s,
-                Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => {
-                    self.config.physics.proximal_motor.velocity_limit_deg_s
-                }
-                _ => self.config.physics.distal_motor.velocity_limit_deg_s,
-            }
-            .to_radians();
-            let cur = self.servo.get(a);
-            let next = cur + (self.commanded.get(a) - cur).clamp(-v_max * dt, v_max * dt);
-            self.servo.set(a, next);
-            self.world.set_motor_target(a, next);
+            let m = motor_options(&self.config, a);
+            let r = &mut self.servo[a.index()];
+            r.step(
+                self.commanded.get(a),
+                m.velocity_limit_deg_s.to_radians(),
+                m.acceleration_limit_deg_s2.to_radians(),
+                dt,
+            );
+            let (pos, vel) = (r.pos_rad, r.vel_rad_s);
+            // PI position control: the integral removes the steady error (gravity, load),
+            // bounded so that it alone never asks for more than the current-limited torque.
+            let limit =
+                m.max_torque_nm * self.config.physics.current_limit_a / m.stiffness_nm_per_rad;
+            let i = &mut self.integral_rad[a.index()];
+            let err = pos - self.world.joint_angle(a);
+            *i = (*i + m.integral_per_s * err * dt).clamp(-limit, limit);
+            self.world.set_motor_target(a, pos + *i, vel);
         }
         if self.force_until_step.is_some_and(|end| self.steps >= end) {
             if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
@@ -258,10 +267,9 @@ impl SimHand {
         if skin {
             for c in &self.contacts {
                 let pad = self.world.pads[c.pad];
-                let (Some(layout), Some(pose)) = (
-                    MatrixLayout::of(pad.matrix),
-                    self.world.link_pose_mm(pad.link),
-                ) else {
+                let (Some(layout), Some(pose)) =
+                    (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(c.pad))
+                else {
                     continue;
                 };
                 let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
@@ -282,7 +290,7 @@ impl SimHand {
             if skin
                 && force > 0.0
                 && let (Some(pose), Some(obj), Some(layout)) = (
-                    self.world.link_pose_mm(pad.link),
+                    self.world.pad_pose_mm(pi),
                     object_from_world,
                     MatrixLayout::of(pad.matrix),
                 )
@@ -331,10 +339,9 @@ impl SimHand {
                 continue;
             }
             for c in self.samples.iter().filter(|c| c.pad == pi) {
-                let (Some(layout), Some(pose)) = (
-                    MatrixLayout::of(pad.matrix),
-                    self.world.link_pose_mm(pad.link),
-                ) else {
+                let (Some(layout), Some(pose)) =
+                    (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(pi))
+                else {
                     continue;
                 };
                 let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
@@ -424,9 +431,26 @@ impl SimHand {
         &self.model
     }
 
-    /// The rate-limited servo targets currently applied to the motors.
+    /// The servo references currently applied to the motors (moving toward the commanded
+    /// targets with the velocity profile), rad.
     pub fn servo_targets(&self) -> JointVector {
-        self.servo
+        let mut q = JointVector::ZERO;
+        for a in Axis::ALL {
+            q.set(a, self.servo[a.index()].pos_rad);
+        }
+        q
+    }
+
+    /// Compression of each fingertip pad's elastomer, mm, by tactile matrix (0 for the
+    /// rigid proximal pads).
+    pub fn pad_compression_mm(&self) -> [f64; 6] {
+        let mut c = [0.0; 6];
+        for (i, p) in self.world.pads.iter().enumerate() {
+            if let Some(slot) = c.get_mut(p.matrix) {
+                *slot = f64::max(*slot, self.world.pad_compression_mm(i));
+            }
+        }
+        c
     }
 
     /// Physics steps taken.
@@ -498,9 +522,9 @@ impl SimHand {
     /// physics model's current link pose; `None` for a bad matrix or a `cgx` off the surface.
     pub fn pad_point_world_mm(&self, matrix: usize, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> {
         let layout = MatrixLayout::of(matrix)?;
-        let pad = self.world.pads.iter().find(|p| p.matrix == matrix)?;
+        let pad = self.world.pads.iter().position(|p| p.matrix == matrix)?;
         let p = pad_point_link_mm(layout.part, cgx_mm, cgy_mm)?;
-        let w = self.world.link_pose_mm(pad.link)? * Point3::from(p);
+        let w = self.world.pad_pose_mm(pad)? * Point3::from(p);
         Some([w.x, w.y, w.z])
     }
 }
@@ -554,9 +578,9 @@ impl HandBackend for SimHand {
     fn stop(&mut self) -> Result<(), BackendError> {
         let q = self.read_joints()?;
         self.commanded = self.limits.clamp(&q);
-        self.servo = self.commanded;
         for a in Axis::ALL {
-            self.world.set_motor_target(a, self.servo.get(a));
+            self.servo[a.index()] = Reference::at(self.commanded.get(a));
+            self.world.set_motor_target(a, self.commanded.get(a), 0.0);
         }
         Ok(())
     }

@@ -33,12 +33,13 @@ mod model;
 mod objects;
 mod patch;
 mod pinch;
+mod servo;
 mod skin;
 mod world;
 
 pub use config::{
-    MotorOptions, ObjectShape, ObjectSpec, PatchKernel, PatchModelKind, PhysicsOptions, SimConfig,
-    SimConfigError, TactileOptions,
+    MotorOptions, ObjectShape, ObjectSpec, PadOptions, PatchKernel, PatchModelKind, PhysicsOptions,
+    SimConfig, SimConfigError, TactileOptions,
 };
 pub use geometry::{
     FINGERTIP_ARC_STEP_DEG, MeshError, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM,
@@ -52,3 +53,4 @@ pub use model::{
 };
 pub use patch::{PadCoordinates, pad_coordinates, pad_point_link_mm};
 pub use pinch::{Pinch, PinchOptions, PinchState, pinch_holds};
+pub use servo::Reference as ServoReference;

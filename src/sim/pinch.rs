@@ -171,6 +171,8 @@ impl Pinch {
             damping_nm_s_per_rad: kv,
             max_torque_nm: MAX_TORQUE_NM,
             velocity_limit_deg_s: 1e4,
+            acceleration_limit_deg_s2: 1e6,
+            integral_per_s: 0.0,
         };
         let limits = [-JOINT_RANGE_RAD, JOINT_RANGE_RAD];
         let mut pads = Vec::with_capacity(2);

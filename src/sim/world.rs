@@ -16,18 +16,28 @@ use rapier3d::prelude::*;
 
 /// Length unit handed to rapier (metres per "typical object size").
 const LENGTH_UNIT_M: f32 = 0.1;
+/// Natural frequency of rapier's soft contacts in the hand world, Hz (rapier's default is 30,
+/// 60 against fixed bodies).
+const CONTACT_HZ: f32 = 300.0;
 /// Collision group of the hand links.
 const HAND_GROUP: Group = Group::GROUP_1;
 /// Collision group of the object.
 const OBJECT_GROUP: Group = Group::GROUP_2;
 
-/// What kind of motor an axis has.
-fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
+/// The servo of an axis as configured, with its torque limit at 1 A.
+pub(crate) fn motor_options(config: &SimConfig, axis: Axis) -> MotorOptions {
     match axis {
         Axis::Base => config.physics.base_motor,
         Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => config.physics.proximal_motor,
         Axis::F1Distal | Axis::ThumbDistal | Axis::F2Distal => config.physics.distal_motor,
     }
+}
+
+/// The servo of an axis as simulated: its torque limit scaled by the motor current limit.
+fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
+    let mut m = motor_options(config, axis);
+    m.max_torque_nm *= config.physics.current_limit_a;
+    m
 }
 
 /// nalgebra (mm) pose -> rapier (m) pose.
@@ -218,11 +228,22 @@ pub(crate) struct Actuator {
     pub motor: MotorOptions,
 }
 
+/// The elastomer of a fingertip pad in rapier: a light body carrying the pad's colliders on
+/// a spring-loaded prismatic multibody joint along the link's +x (the pad's outward normal
+/// on its flat part). Its frame coincides with the link frame when uncompressed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PadSpring {
+    pub body: RigidBodyHandle,
+    pub handle: MultibodyJointHandle,
+}
+
 /// The rapier side of the simulated hand.
 pub(crate) struct World {
     pub pw: PhysicsWorld,
     pub links: Vec<LinkBody>,
     pub pads: Vec<PadCollider>,
+    /// The spring of each entry of `pads` that sits on a fingertip (distal) link.
+    pub pad_springs: Vec<Option<PadSpring>>,
     pub actuators: [Actuator; NUM_AXES],
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
@@ -247,6 +268,14 @@ impl World {
             p.substeps,
             p.allowed_penetration_mm,
         );
+        // Contacts far stiffer than the pads' elastomer: rapier's soft contacts scale with
+        // the constraint's effective mass, which the light pad bodies make small.
+        let stiff = SpringCoefficients {
+            natural_frequency: CONTACT_HZ,
+            damping_ratio: 1.0,
+        };
+        pw.integration_parameters.contact_softness = stiff;
+        pw.integration_parameters.static_contact_softness = stiff;
         let g = config.gravity_m_s2;
         pw.gravity = vector(g);
 
@@ -338,12 +367,72 @@ impl World {
             })
             .collect::<Result<_, _>>()?;
 
+        // The fingertip pads' elastomer: each distal link with a matrix gets a spring-loaded
+        // pad body that carries the link's colliders.
+        let pad_opts = config.physics.fingertip_pad;
+        let mut springs: Vec<Option<PadSpring>> = vec![None; model.links.len()];
+        for (li, link) in model.links.iter().enumerate() {
+            let is_fingertip = link.matrix.is_some_and(|m| m % 2 == 1);
+            if !is_fingertip || link.collisions.is_empty() {
+                continue;
+            }
+            let lb = links[li];
+            let Some(link_pose) = pw.bodies.get(lb.body).map(|b| *b.position()) else {
+                continue;
+            };
+            let mass_kg = pad_opts.mass_g / 1000.0;
+            // A thin plate on the pad face (x ~ 14.8 mm, z ~ 35 mm in the link frame).
+            let plate = MassProperties::new(
+                vec_m([14.8, 0.0, 35.0]),
+                mass_kg as f32,
+                Vector::splat((mass_kg * 4e-4) as f32),
+            );
+            let body = pw.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(link_pose * to_pose(&lb.body_from_link_mm))
+                    .additional_mass_properties(plate)
+                    .can_sleep(false),
+            );
+            let k = pad_opts.stiffness_n_per_mm * 1000.0;
+            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+                .local_frame1(to_pose(&lb.body_from_link_mm))
+                .local_frame2(Pose::IDENTITY)
+                .limits(
+                    JointAxis::LinX,
+                    [-(pad_opts.thickness_mm / 1000.0) as f32, 0.0],
+                )
+                .contacts_enabled(false)
+                .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+                .motor_position(
+                    JointAxis::LinX,
+                    0.0,
+                    k as f32,
+                    pad_opts.damping_n_s_per_m as f32,
+                )
+                .motor_max_force(JointAxis::LinX, 1e4)
+                .build();
+            let handle = pw
+                .multibody_joints
+                .insert(lb.body, body, joint, true)
+                .ok_or_else(|| {
+                    BuildError::Joint(format!("rapier refused the pad of `{}`", link.name))
+                })?;
+            springs[li] = Some(PadSpring { body, handle });
+        }
+
         // Colliders of the hand: only against the object.
         let hand_groups =
             InteractionGroups::new(HAND_GROUP, OBJECT_GROUP, InteractionTestMode::And);
         let mut pads = Vec::new();
+        let mut pad_springs = Vec::new();
         for (li, link) in model.links.iter().enumerate() {
-            let lb = links[li];
+            let mut lb = links[li];
+            if let Some(sp) = springs[li] {
+                lb = LinkBody {
+                    body: sp.body,
+                    body_from_link_mm: Isometry3::identity(),
+                };
+            }
             for s in &link.collisions {
                 let (shape, fix) = shape_of(&s.primitive).ok_or_else(|| {
                     BuildError::DegenerateShape(format!("collision shape of `{}`", link.name))
@@ -362,6 +451,7 @@ impl World {
                         matrix,
                         link: li,
                     });
+                    pad_springs.push(springs[li]);
                 }
             }
         }
@@ -423,6 +513,7 @@ impl World {
             pw,
             links,
             pads,
+            pad_springs,
             actuators,
             object_body,
             object_collider,
@@ -470,7 +561,7 @@ impl World {
             }
         }
         for a in Axis::ALL {
-            world.set_motor_target(a, q0[a.index()]);
+            world.set_motor_target(a, q0[a.index()], 0.0);
         }
         Ok(world)
     }
@@ -485,18 +576,41 @@ impl World {
             .map_or(0.0, |l| f64::from(l.joint().coords()[3]))
     }
 
-    /// Set the servo target of an axis, rad (the motor gains stay as configured).
-    pub fn set_motor_target(&mut self, axis: Axis, target_rad: f64) {
+    /// Set the servo reference of an axis: angle, rad, and velocity, rad/s (the motor gains
+    /// stay as configured).
+    pub fn set_motor_target(&mut self, axis: Axis, target_rad: f64, velocity_rad_s: f64) {
         let act = self.actuators[axis.index()];
         if let Some((mb, id)) = self.pw.multibody_joints.get_mut(act.handle)
             && let Some(l) = mb.link_mut(id)
         {
-            l.joint.data.set_motor_position(
+            l.joint.data.set_motor(
                 JointAxis::AngX,
                 target_rad as f32,
+                velocity_rad_s as f32,
                 act.motor.stiffness_nm_per_rad as f32,
                 act.motor.damping_nm_s_per_rad as f32,
             );
+        }
+    }
+
+    /// Compression of pad `pad` (an index into `pads`), mm: 0 for a rigid pad.
+    pub fn pad_compression_mm(&self, pad: usize) -> f64 {
+        let Some(Some(sp)) = self.pad_springs.get(pad) else {
+            return 0.0;
+        };
+        self.pw
+            .multibody_joints
+            .get(sp.handle)
+            .and_then(|(mb, id)| mb.link(id))
+            .map_or(0.0, |l| -f64::from(l.joint().coords()[0]) * 1000.0)
+    }
+
+    /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
+    /// elastomer's compression for a fingertip pad.
+    pub fn pad_pose_mm(&self, pad: usize) -> Option<Isometry3<f64>> {
+        match self.pad_springs.get(pad).copied().flatten() {
+            Some(sp) => self.pw.bodies.get(sp.body).map(|b| from_pose(b.position())),
+            None => self.link_pose_mm(self.pads.get(pad)?.link),
         }
     }
 
