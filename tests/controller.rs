@@ -411,6 +411,66 @@ fn worsening_resense_guard_ignores_a_single_worse_reading() {
     }
 }
 
+/// The contact-loss guard: one empty pad reading at a step is sensed again after the hand
+/// settles; without the guard the run stops on `contact_lost` at once.
+#[test]
+fn contact_loss_guard_resenses_a_single_empty_reading() {
+    let good = frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
+    let mut empty = good;
+    empty.pads[0].in_contact = false;
+    empty.pads[0].force_n = 0.0;
+    for guard in [0, 1] {
+        let mut c = grasped(
+            ControllerParams {
+                contact_loss_resenses: guard,
+                ..params()
+            },
+            &good,
+        );
+        let accepted = (0..200).any(|_| {
+            c.update(&good)
+                .events
+                .iter()
+                .any(|e| matches!(e, Event::StepAccepted(_)))
+        });
+        assert!(accepted, "step 0 never accepted");
+        let mut seen = None;
+        for _ in 0..200 {
+            c.update(&empty);
+            match c.phase() {
+                Phase::Settling { ticks: 0 } => {
+                    seen = Some("resensing");
+                    break;
+                }
+                Phase::Done(r) => {
+                    seen = Some(if matches!(r, StopReason::ContactLost { .. }) {
+                        "contact_lost"
+                    } else {
+                        "other"
+                    });
+                    break;
+                }
+                _ => {}
+            }
+        }
+        let want = if guard == 0 {
+            "contact_lost"
+        } else {
+            "resensing"
+        };
+        assert_eq!(seen, Some(want), "contact_loss_resenses = {guard}");
+        if guard == 1 {
+            let next = (0..200).find_map(|_| {
+                c.update(&good).events.iter().find_map(|e| match e {
+                    Event::StepAccepted(r) => Some(r.k),
+                    _ => None,
+                })
+            });
+            assert_eq!(next, Some(1));
+        }
+    }
+}
+
 /// The known hazard: with the distal joint nearly straight (rho near 180 deg) a 1 mm change of
 /// the contact distance needs several degrees of follower motion. The step bound stops it;
 /// the same move away from the singular pose is small.

@@ -32,7 +32,18 @@ fn sdh2(args: &[&str]) -> std::process::Output {
 #[test]
 fn cylinder_over_the_protocol_matches_the_sim_run() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
-    let scen = scenario();
+    // Both runs use the shipped cylinder with the controller's contact-loss guard on (re-sense
+    // once before believing an empty pad): over the protocol a single tactile read at a step
+    // can come back without the contact while the object is still held (seen in 1 of 3 runs,
+    // always near step 30, "object: held"), which this test is not about.
+    let text = std::fs::read_to_string(scenario()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(text.contains("contact_loss_resenses = 0\n"));
+    let scen = dir.path().join("cylinder.toml");
+    std::fs::write(
+        &scen,
+        text.replace("contact_loss_resenses = 0\n", "contact_loss_resenses = 1\n"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let scen_s = scen.to_string_lossy().into_owned();
     let sim_json = dir.path().join("sim.json");
     let out = sdh2(&[

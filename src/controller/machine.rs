@@ -48,6 +48,8 @@ pub struct Controller {
     planned_distance_mm: Option<f64>,
     /// Re-sensings spent on the current step's worse reading.
     resenses: u32,
+    /// Re-sensings spent on the current step's lost contact.
+    contact_resenses: u32,
     last: Option<Accepted>,
     k: u32,
     prev_joints: Option<JointVector>,
@@ -73,6 +75,7 @@ impl Controller {
             commanded,
             planned_distance_mm: None,
             resenses: 0,
+            contact_resenses: 0,
             last: None,
             k: 0,
             prev_joints: None,
@@ -244,9 +247,16 @@ impl Controller {
         for f in Finger::BOTH {
             let pad = obs.pads[f.index()];
             if !pad.in_contact || pad.force_n < p.contact_min_force_n {
+                if self.contact_resenses < p.contact_loss_resenses {
+                    // The named guard: settle once more and read the pads again.
+                    self.contact_resenses += 1;
+                    self.phase = Phase::Settling { ticks: 0 };
+                    return self.command(Vec::new());
+                }
                 return self.finish(StopReason::ContactLost { finger: f }, Vec::new());
             }
         }
+        self.contact_resenses = 0;
         let q = obs.joints.planar();
         let cgx = obs.pads.map(|c| c.cgx_mm);
         let mut contacts = [None, None];

@@ -52,6 +52,11 @@ pub struct ControllerParams {
     /// paper's rule (stop on the first worse reading). Default 0.
     #[serde(default)]
     pub worsening_resenses: u32,
+    /// Guard against a momentary empty tactile reading: when a pad reads no contact at a
+    /// step, wait for the hand to settle and sense again, up to this many times, before
+    /// stopping with `contact_lost`. 0 stops at once. Default 0.
+    #[serde(default)]
+    pub contact_loss_resenses: u32,
     /// A pad with less force than this counts as not in contact; during the grasp each
     /// finger approaches until its pad reads this much, then both squeeze together, N.
     pub contact_min_force_n: f64,
@@ -84,6 +89,7 @@ impl Default for ControllerParams {
             max_steps: 300,
             qc_tolerance: 0.0,
             worsening_resenses: 0,
+            contact_loss_resenses: 0,
             contact_min_force_n: 0.05,
             open_deg: [-20.0, -20.0, -20.0, -20.0],
             close_step_deg: [0.05, 0.0, 0.05, 0.0],
@@ -148,6 +154,12 @@ impl ControllerParams {
             });
         }
         check("qc_tolerance", self.qc_tolerance, 0.0, 1.0)?;
+        if self.contact_loss_resenses > 100 {
+            return Err(ParamError {
+                field: "contact_loss_resenses",
+                problem: format!("must be at most 100, got {}", self.contact_loss_resenses),
+            });
+        }
         if self.worsening_resenses > 100 {
             return Err(ParamError {
                 field: "worsening_resenses",
