@@ -344,71 +344,75 @@ fn worsened_quality_rolls_back_to_the_previous_contacts() {
     assert_eq!(targets, grasp_targets);
 }
 
+/// Grasp on `good`, accept step 0, then feed `bad` until the controller has sensed it once.
+/// Returns what it did with the bad reading ("resensing", "rolling_back", "contact_lost" or
+/// "other") and, when it re-senses, the next step it accepts on `good` again (it must not stop
+/// meanwhile).
+fn after_one_bad_reading(
+    p: ControllerParams,
+    good: &Observation,
+    bad: &Observation,
+) -> (&'static str, Option<u32>) {
+    let mut c = grasped(p, good);
+    let accepted = (0..200).any(|_| {
+        c.update(good)
+            .events
+            .iter()
+            .any(|e| matches!(e, Event::StepAccepted(_)))
+    });
+    assert!(accepted, "step 0 never accepted");
+    let mut seen = None;
+    for _ in 0..200 {
+        c.update(bad);
+        seen = match c.phase() {
+            Phase::Settling { ticks: 0 } => Some("resensing"),
+            Phase::RollingBack { .. } => Some("rolling_back"),
+            Phase::Done(StopReason::ContactLost { .. }) => Some("contact_lost"),
+            Phase::Done(_) => Some("other"),
+            _ => None,
+        };
+        if seen.is_some() {
+            break;
+        }
+    }
+    let seen = seen.unwrap_or_else(|| panic!("the bad reading was never sensed"));
+    if seen != "resensing" {
+        return (seen, None);
+    }
+    let mut next = None;
+    for _ in 0..200 {
+        let cmd = c.update(good);
+        next = cmd.events.iter().find_map(|e| match e {
+            Event::StepAccepted(r) => Some(r.k),
+            _ => None,
+        });
+        if next.is_some() {
+            break;
+        }
+        assert!(c.stop_reason().is_none(), "{:?}", c.stop_reason());
+    }
+    (seen, next)
+}
+
 /// The named guard against spurious worsening: one worse reading followed by a good one is
-/// re-sensed and the run goes on; without the guard (the paper's rule) it stops at once.
+/// re-sensed and the run goes on; without the guard (the paper's rule) it rolls back at once.
 #[test]
 fn worsening_resense_guard_ignores_a_single_worse_reading() {
     let good = frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
     let worse = frozen_observation([-12.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
-    for resenses in [0, 1] {
-        let p = ControllerParams {
-            worsening_resenses: resenses,
-            ..params()
-        };
-        let mut c = grasped(p, &good);
-        let mut accepted = 0;
-        for _ in 0..200 {
-            let cmd = c.update(&good);
-            if cmd
-                .events
-                .iter()
-                .any(|e| matches!(e, Event::StepAccepted(_)))
-            {
-                accepted += 1;
-                break;
-            }
-        }
-        assert_eq!(accepted, 1, "step 0 never accepted");
-        // Feed the worse reading until the controller has sensed it once.
-        let mut outcome = None;
-        for _ in 0..200 {
-            c.update(&worse);
-            match c.phase() {
-                Phase::Settling { ticks: 0 } => {
-                    outcome = Some("resensing");
-                    break;
-                }
-                Phase::RollingBack { .. } | Phase::Done(_) => {
-                    outcome = Some("stopping");
-                    break;
-                }
-                _ => {}
-            }
-        }
-        let expected = if resenses == 0 {
-            "stopping"
-        } else {
-            "resensing"
-        };
-        assert_eq!(outcome, Some(expected), "worsening_resenses = {resenses}");
-        if resenses == 0 {
-            continue;
-        }
-        // The re-sensed reading is good again: step 1 is accepted and the run goes on.
-        let mut next = None;
-        for _ in 0..200 {
-            let cmd = c.update(&good);
-            if let Some(e) = cmd.events.iter().find_map(|e| match e {
-                Event::StepAccepted(r) => Some(r.k),
-                _ => None,
-            }) {
-                next = Some(e);
-                break;
-            }
-            assert!(c.stop_reason().is_none(), "{:?}", c.stop_reason());
-        }
-        assert_eq!(next, Some(1));
-    }
+    let with = |worsening_resenses| ControllerParams {
+        worsening_resenses,
+        ..params()
+    };
+    assert_eq!(
+        after_one_bad_reading(with(0), &good, &worse),
+        ("rolling_back", None)
+    );
+    // The re-sensed reading is good again: step 1 is accepted and the run goes on.
+    assert_eq!(
+        after_one_bad_reading(with(1), &good, &worse),
+        ("resensing", Some(1))
+    );
 }
 
 /// The contact-loss guard: one empty pad reading at a step is sensed again after the hand
@@ -419,56 +423,18 @@ fn contact_loss_guard_resenses_a_single_empty_reading() {
     let mut empty = good;
     empty.pads[0].in_contact = false;
     empty.pads[0].force_n = 0.0;
-    for guard in [0, 1] {
-        let mut c = grasped(
-            ControllerParams {
-                contact_loss_resenses: guard,
-                ..params()
-            },
-            &good,
-        );
-        let accepted = (0..200).any(|_| {
-            c.update(&good)
-                .events
-                .iter()
-                .any(|e| matches!(e, Event::StepAccepted(_)))
-        });
-        assert!(accepted, "step 0 never accepted");
-        let mut seen = None;
-        for _ in 0..200 {
-            c.update(&empty);
-            match c.phase() {
-                Phase::Settling { ticks: 0 } => {
-                    seen = Some("resensing");
-                    break;
-                }
-                Phase::Done(r) => {
-                    seen = Some(if matches!(r, StopReason::ContactLost { .. }) {
-                        "contact_lost"
-                    } else {
-                        "other"
-                    });
-                    break;
-                }
-                _ => {}
-            }
-        }
-        let want = if guard == 0 {
-            "contact_lost"
-        } else {
-            "resensing"
-        };
-        assert_eq!(seen, Some(want), "contact_loss_resenses = {guard}");
-        if guard == 1 {
-            let next = (0..200).find_map(|_| {
-                c.update(&good).events.iter().find_map(|e| match e {
-                    Event::StepAccepted(r) => Some(r.k),
-                    _ => None,
-                })
-            });
-            assert_eq!(next, Some(1));
-        }
-    }
+    let with = |contact_loss_resenses| ControllerParams {
+        contact_loss_resenses,
+        ..params()
+    };
+    assert_eq!(
+        after_one_bad_reading(with(0), &good, &empty),
+        ("contact_lost", None)
+    );
+    assert_eq!(
+        after_one_bad_reading(with(1), &good, &empty),
+        ("resensing", Some(1))
+    );
 }
 
 /// The known hazard: with the distal joint nearly straight (rho near 180 deg) a 1 mm change of

@@ -4,8 +4,8 @@
 
 use sdh2_testbed::backend::{BackendError, HandBackend};
 use sdh2_testbed::emulator::{
-    EmulateArgs, EmulatorHandle, FaultChannel, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S,
-    VirtualSdh, spawn_with_factory,
+    EmulateArgs, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
+    spawn_with_factory,
 };
 use sdh2_testbed::hand::{JointLimits, JointVector};
 use sdh2_testbed::hw::sdh_binary::{BinaryCommand, BinaryRequest};
@@ -19,23 +19,9 @@ const STEP_S: f64 = 0.002;
 
 fn emulate_args(kinematic: bool, keep_state: bool) -> EmulateArgs {
     EmulateArgs {
-        listen: [127, 0, 0, 1].into(),
-        sdh_port: 0,
-        dsa_port: 0,
-        scenario: None,
         keep_state,
-        pty: false,
         kinematic,
-        fault: None,
-        fault_channel: FaultChannel::Sdh,
-        fault_after: 0,
-        fault_count: None,
-        fault_seed: 1,
-        boot_delay_s: 0.0,
-        debug_lines: false,
-        time_scale: 1.0,
-        encoder_error_deg: 0.0,
-        duration_s: None,
+        ..EmulateArgs::loopback(None)
     }
 }
 

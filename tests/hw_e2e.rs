@@ -61,25 +61,7 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         String::from_utf8_lossy(&out.stderr)
     );
 
-    let emulate = EmulateArgs {
-        listen: [127, 0, 0, 1].into(),
-        sdh_port: 0,
-        dsa_port: 0,
-        scenario: Some(scen.clone()),
-        keep_state: false,
-        pty: false,
-        kinematic: false,
-        fault: None,
-        fault_channel: sdh2_testbed::emulator::FaultChannel::Sdh,
-        fault_after: 0,
-        fault_count: None,
-        fault_seed: 1,
-        boot_delay_s: 0.0,
-        debug_lines: false,
-        time_scale: 1.0,
-        encoder_error_deg: 0.0,
-        duration_s: None,
-    };
+    let emulate = EmulateArgs::loopback(Some(scen.clone()));
     let hand = emulate.build_hand().unwrap_or_else(|e| panic!("{e}"));
     let emu = spawn(EmulatorConfig::default(), hand).unwrap_or_else(|e| panic!("{e}"));
     let hw_json = dir.path().join("hw.json");

@@ -7,25 +7,9 @@ use sdh2_testbed::campaign::{Campaign, CampaignError, parse_campaign, plan_run};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+mod support;
 
-fn sdh2(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdh2"))
-        .args(args)
-        .output()
-        .expect("sdh2 runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use support::cli::{report, root, sdh2, text};
 
 /// A campaign file in `dir` over the shipped cylinder scenario.
 fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
@@ -67,11 +51,6 @@ fn rows_without_wall(dir: &Path) -> Vec<Vec<String>> {
         rows.push(v);
     }
     rows
-}
-
-fn report(dir: &Path) -> serde_json::Value {
-    let t = std::fs::read_to_string(dir.join("report.json")).unwrap();
-    serde_json::from_str(&t).unwrap()
 }
 
 fn report_without_throughput(dir: &Path) -> serde_json::Value {

@@ -4,34 +4,10 @@
 //! like a simulator run; the success rate through the protocol must lie in the simulator's
 //! 95 % interval.
 
-use sdh2_testbed::emulator::{EmulateArgs, FaultChannel, spawn_with_factory};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use sdh2_testbed::emulator::{EmulateArgs, spawn_with_factory};
+mod support;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn sdh2(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdh2"))
-        .args(args)
-        .output()
-        .expect("sdh2 runs")
-}
-
-fn report(dir: &Path) -> serde_json::Value {
-    let t = std::fs::read_to_string(dir.join("report.json")).unwrap();
-    serde_json::from_str(&t).unwrap()
-}
-
-fn show(o: &Output) -> String {
-    format!(
-        "status {:?}\n{}\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
+use support::cli::{report, root, sdh2, text as show};
 
 /// Not run by default: parity is issue 9's open criterion and it does not hold on the
 /// SDH2-like hand model (measured on an idle machine, 20 runs: 20/20 on the simulator,
@@ -54,25 +30,7 @@ fn parity_campaign_through_the_virtual_hand() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", show(&o));
 
-    let args = EmulateArgs {
-        listen: [127, 0, 0, 1].into(),
-        sdh_port: 0,
-        dsa_port: 0,
-        scenario: Some(root().join("scenarios/cylinder.toml")),
-        keep_state: false,
-        pty: false,
-        kinematic: false,
-        fault: None,
-        fault_channel: FaultChannel::Sdh,
-        fault_after: 0,
-        fault_count: None,
-        fault_seed: 1,
-        boot_delay_s: 0.0,
-        debug_lines: false,
-        time_scale: 1.0,
-        encoder_error_deg: 0.0,
-        duration_s: None,
-    };
+    let args = EmulateArgs::loopback(Some(root().join("scenarios/cylinder.toml")));
     let emu = spawn_with_factory(args.config().unwrap(), args.hand_factory().unwrap())
         .unwrap_or_else(|e| panic!("{e}"));
     let (sp, dp) = (

@@ -140,6 +140,31 @@ pub enum EmulatorError {
 }
 
 impl EmulateArgs {
+    /// A fault-free virtual hand in real time on 127.0.0.1 at any free ports, serving
+    /// `scenario`'s world (`None`: the built-in cylinder), a fresh world per connection: the
+    /// options tests and embedding programs start from.
+    pub fn loopback(scenario: Option<PathBuf>) -> Self {
+        EmulateArgs {
+            listen: [127, 0, 0, 1].into(),
+            sdh_port: 0,
+            dsa_port: 0,
+            scenario,
+            keep_state: false,
+            pty: false,
+            kinematic: false,
+            fault: None,
+            fault_channel: FaultChannel::Sdh,
+            fault_after: 0,
+            fault_count: None,
+            fault_seed: 1,
+            boot_delay_s: 0.0,
+            debug_lines: false,
+            time_scale: 1.0,
+            encoder_error_deg: 0.0,
+            duration_s: None,
+        }
+    }
+
     /// The server configuration these options describe.
     pub fn config(&self) -> Result<EmulatorConfig, EmulatorError> {
         if let Some(d) = self.duration_s

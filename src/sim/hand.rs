@@ -10,7 +10,7 @@ use super::skin::{SkinSample, object_sdf_mm, skin_samples};
 /// contact points for the patch.
 const SKIN_SEARCH_MM: f64 = 10.0;
 use super::servo::Reference;
-use super::world::{BuildError, RawContact, World, mm, motor_options};
+use super::world::{BuildError, RawContact, World, mm};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
@@ -183,7 +183,8 @@ impl SimHand {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.physics.dt_s;
         for a in Axis::ALL {
-            let m = motor_options(&self.config, a);
+            // The servo as simulated: its torque limit already scaled by the current limit.
+            let m = self.world.actuators[a.index()].motor;
             let r = &mut self.servo[a.index()];
             r.step(
                 self.commanded.get(a),
@@ -194,8 +195,7 @@ impl SimHand {
             let (pos, vel) = (r.pos_rad, r.vel_rad_s);
             // PI position control: the integral removes the steady error (gravity, load),
             // bounded so that it alone never asks for more than the current-limited torque.
-            let limit =
-                m.max_torque_nm * self.config.physics.current_limit_a / m.stiffness_nm_per_rad;
+            let limit = m.max_torque_nm / m.stiffness_nm_per_rad;
             let i = &mut self.integral_rad[a.index()];
             let err = pos - self.world.joint_angle(a);
             *i = (*i + m.integral_per_s * err * dt).clamp(-limit, limit);

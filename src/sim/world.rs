@@ -24,18 +24,14 @@ const HAND_GROUP: Group = Group::GROUP_1;
 /// Collision group of the object.
 const OBJECT_GROUP: Group = Group::GROUP_2;
 
-/// The servo of an axis as configured, with its torque limit at 1 A.
-pub(crate) fn motor_options(config: &SimConfig, axis: Axis) -> MotorOptions {
-    match axis {
+/// The servo of an axis as simulated: the configured one with its torque limit (given at
+/// 1 A) scaled by the motor current limit.
+fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
+    let mut m = match axis {
         Axis::Base => config.physics.base_motor,
         Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => config.physics.proximal_motor,
         Axis::F1Distal | Axis::ThumbDistal | Axis::F2Distal => config.physics.distal_motor,
-    }
-}
-
-/// The servo of an axis as simulated: its torque limit scaled by the motor current limit.
-fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
-    let mut m = motor_options(config, axis);
+    };
     m.max_torque_nm *= config.physics.current_limit_a;
     m
 }

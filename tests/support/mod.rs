@@ -1,3 +1,4 @@
 //! Test support shared by integration tests.
 #![allow(dead_code)]
+pub mod cli;
 pub mod rolling_circle;
