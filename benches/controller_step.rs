@@ -3,7 +3,9 @@
 //! Target: under 2 microseconds.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use sdh2_testbed::controller::{Controller, ControllerParams, Observation, StepInput, plan_step};
+use sdh2_testbed::controller::{
+    Controller, ControllerParams, Observation, StepInput, alternating_independent, plan_step,
+};
 use sdh2_testbed::grasp::comfort_index;
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
 use sdh2_testbed::kinematics::fk;
@@ -22,6 +24,7 @@ fn step(p: &ControllerParams, q: PlanarJoints, cgx: [f64; 2], k: u32) -> f64 {
     let qc = comfort_index(&q);
     let input = StepInput {
         k,
+        independent: alternating_independent(k, 0),
         joints: q,
         cgx_mm: cgx,
         grasp_force_n: 2.0,

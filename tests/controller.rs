@@ -7,6 +7,7 @@ use sdh2_testbed::controller::{
     Controller, ControllerParams, Event, ForceAction, Observation, Phase, StepInput, StepRecord,
     StopReason, plan_step,
 };
+use sdh2_testbed::grasp::comfort_index;
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
 use sdh2_testbed::kinematics::Vec2;
 use sdh2_testbed::tactile::PadContact;
@@ -56,7 +57,7 @@ fn drive(
                 Event::StepAccepted(r) => log.records.push(*r),
                 Event::Stopped(r) => log.stop = Some(*r),
                 Event::Grasped { .. } => log.grasped = true,
-                Event::Opened => {}
+                Event::Opened | Event::RolesSwapped { .. } => {}
             }
         }
         w.command(&cmd.targets);
@@ -394,12 +395,19 @@ fn after_one_bad_reading(
     (seen, next)
 }
 
+/// A resting grasp, and the same grasp read with f1's proximal joint 4 deg further from 0.
+fn good_and_worse() -> (Observation, Observation) {
+    (
+        frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0),
+        frozen_observation([-12.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0),
+    )
+}
+
 /// The named guard against spurious worsening: one worse reading followed by a good one is
 /// re-sensed and the run goes on; without the guard (the paper's rule) it rolls back at once.
 #[test]
 fn worsening_resense_guard_ignores_a_single_worse_reading() {
-    let good = frozen_observation([-8.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
-    let worse = frozen_observation([-12.0, 25.0, -8.0, 25.0], [20.0, 20.0], 2.0);
+    let (good, worse) = good_and_worse();
     let with = |worsening_resenses| ControllerParams {
         worsening_resenses,
         ..params()
@@ -437,6 +445,114 @@ fn contact_loss_guard_resenses_a_single_empty_reading() {
     );
 }
 
+/// Feed `obs` until the controller's command carries an event `pick` selects (at most 500
+/// ticks); returns it with the targets commanded on that tick.
+fn feed_until<T>(
+    c: &mut Controller,
+    obs: &Observation,
+    pick: impl Fn(&Event) -> Option<T>,
+) -> (T, PlanarJoints) {
+    for _ in 0..500 {
+        let cmd = c.update(obs);
+        if let Some(t) = cmd.events.iter().find_map(&pick) {
+            return (t, cmd.targets.planar());
+        }
+    }
+    panic!("no such event; phase {:?}", c.phase())
+}
+
+/// The role-swap guard: a step that worsens Qc is planned again from the previous contacts
+/// with the other finger independent; the run stops only when both assignments worsen Qc in
+/// a row. Without it (the paper's rule) the first worse step rolls back and stops.
+#[test]
+fn role_swap_guard_plans_the_step_again_with_the_other_finger() {
+    let (good, worse) = good_and_worse();
+    let with = |swap_roles_on_worsening| ControllerParams {
+        swap_roles_on_worsening,
+        ..params()
+    };
+    assert_eq!(
+        after_one_bad_reading(with(false), &good, &worse),
+        ("rolling_back", None)
+    );
+
+    let step = params().joint_step_deg;
+    let accepted = |e: &Event| match e {
+        Event::StepAccepted(r) => Some(r.k),
+        _ => None,
+    };
+    let mut c = grasped(with(true), &good);
+    let (k, planned) = feed_until(&mut c, &good, accepted);
+    assert_eq!(k, 0);
+    // Step 0 -> 1 as the paper plans it: f1 independent, one joint step toward 0.
+    let (p1, d1) = planned.finger(Finger::F1);
+    assert!(
+        (p1.to_degrees() - (-8.0 + step)).abs() < 1e-9,
+        "{planned:?}"
+    );
+    assert!(
+        (d1.to_degrees() - (25.0 - step)).abs() < 1e-9,
+        "{planned:?}"
+    );
+
+    // Step 1 reads worse: the guard moves back and plans step 0 -> 1 with f2 independent.
+    let swapped = |e: &Event| match e {
+        Event::RolesSwapped {
+            k,
+            rejected_qc,
+            independent,
+        } => Some((*k, *rejected_qc, *independent)),
+        _ => None,
+    };
+    let ((k, rejected, independent), back) = feed_until(&mut c, &worse, swapped);
+    assert_eq!((k, independent), (0, Finger::F2));
+    assert!(rejected > comfort_index(&good.joints.planar()));
+    assert!(
+        matches!(c.phase(), Phase::Retrying { .. }),
+        "{:?}",
+        c.phase()
+    );
+    // Moving back: the targets are step 0's commanded ones (the grasp targets).
+    assert_eq!(back, PlanarJoints::from_deg(params().open_deg));
+    let mut replanned = None;
+    for _ in 0..500 {
+        let cmd = c.update(&good);
+        if matches!(c.phase(), Phase::Settling { .. }) {
+            replanned = Some(cmd.targets.planar());
+            break;
+        }
+    }
+    let replanned = replanned.unwrap_or_else(|| panic!("never planned again: {:?}", c.phase()));
+    let (p2, d2) = replanned.finger(Finger::F2);
+    assert!(
+        (p2.to_degrees() - (-8.0 + step)).abs() < 1e-9,
+        "{replanned:?}"
+    );
+    assert!(
+        (d2.to_degrees() - (25.0 - step)).abs() < 1e-9,
+        "{replanned:?}"
+    );
+
+    // The retried step is no worse: accepted as step 1, and the alternation goes on from it
+    // (f1 independent for step 1 -> 2).
+    let (k, next) = feed_until(&mut c, &good, accepted);
+    assert_eq!(k, 1);
+    let (p1, _) = next.finger(Finger::F1);
+    assert!((p1.to_degrees() - (-8.0 + step)).abs() < 1e-9, "{next:?}");
+
+    // Both assignments worse in a row: the first is retried, the second stops the run.
+    feed_until(&mut c, &worse, swapped);
+    let stopped = |e: &Event| match e {
+        Event::Stopped(r) => Some(*r),
+        _ => None,
+    };
+    let (reason, _) = feed_until(&mut c, &worse, stopped);
+    assert!(
+        matches!(reason, StopReason::QualityWorsened { qc, previous_qc } if qc > previous_qc),
+        "{reason:?}"
+    );
+}
+
 /// The known hazard: with the distal joint nearly straight (rho near 180 deg) a 1 mm change of
 /// the contact distance needs several degrees of follower motion. The step bound stops it;
 /// the same move away from the singular pose is small.
@@ -447,6 +563,7 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
     // rho = 90 + 65.9 + 23.5 = 179.4 deg.
     let singular = StepInput {
         k: 0,
+        independent: Finger::F1,
         joints: PlanarJoints::from_deg([30.0, -10.0, 30.0, -23.5]),
         cgx_mm: [16.0, 16.0],
         grasp_force_n: 0.5, // below Fmin: squeeze by lambda = 1 mm

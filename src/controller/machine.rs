@@ -2,7 +2,7 @@
 //! (independent/follower alternation), roll back on worsened quality, done.
 
 use super::params::{ControllerParams, ParamError};
-use super::plan::{StepInput, plan_step};
+use super::plan::{StepInput, StepPlan, alternating_independent, plan_step};
 use super::types::{Command, Event, Observation, StepRecord, StopReason, deg4};
 use crate::grasp::{comfort_index, contact_distance_mm};
 use crate::hand::{Axis, Finger, JointVector, PlanarJoints};
@@ -27,6 +27,14 @@ pub enum Phase {
         /// The reason to report once the move has finished.
         reason: StopReason,
     },
+    /// The role-swap guard: moving back to the previous step's contacts, to plan that step
+    /// again with the other finger independent.
+    Retrying {
+        /// Ticks since the command.
+        ticks: u32,
+        /// The worsening that caused it (reported if the new plan cannot be made).
+        reason: StopReason,
+    },
     /// Stopped; the last targets are held.
     Done(StopReason),
 }
@@ -36,6 +44,8 @@ pub enum Phase {
 struct Accepted {
     record: StepRecord,
     commanded: PlanarJoints,
+    /// What the step after it was planned from.
+    input: StepInput,
 }
 
 /// Algorithm 1 as a pure state machine. Feed it one [`Observation`] per control tick.
@@ -50,6 +60,10 @@ pub struct Controller {
     resenses: u32,
     /// Re-sensings spent on the current step's lost contact.
     contact_resenses: u32,
+    /// 1 once the role-swap guard has swapped the alternation an odd number of times.
+    role_shift: u32,
+    /// The step being settled is the role-swap guard's second attempt.
+    retrying: bool,
     last: Option<Accepted>,
     k: u32,
     prev_joints: Option<JointVector>,
@@ -76,6 +90,8 @@ impl Controller {
             planned_distance_mm: None,
             resenses: 0,
             contact_resenses: 0,
+            role_shift: 0,
+            retrying: false,
             last: None,
             k: 0,
             prev_joints: None,
@@ -196,6 +212,23 @@ impl Controller {
                     self.command(Vec::new())
                 }
             }
+            Phase::Retrying { ticks, reason } => {
+                let ticks = ticks + 1;
+                if !self.is_settled(ticks, obs) {
+                    self.phase = Phase::Retrying { ticks, reason };
+                    return self.command(Vec::new());
+                }
+                let Some(last) = self.last else {
+                    return self.finish(reason, Vec::new());
+                };
+                let mut input = last.input;
+                input.independent = alternating_independent(input.k, self.role_shift);
+                match plan_step(&self.params, &input) {
+                    Ok(plan) => self.start_step(input.k, &plan, Vec::new()),
+                    // The paper's rule would have stopped on the worsening: report that.
+                    Err(_) => self.finish(reason, Vec::new()),
+                }
+            }
         }
     }
 
@@ -310,35 +343,53 @@ impl Controller {
             };
             self.commanded = prev.commanded;
             self.planned_distance_mm = Some(prev.record.planned_distance_mm);
+            if p.swap_roles_on_worsening && !self.retrying {
+                // The named guard: try the same step with the roles swapped first.
+                self.retrying = true;
+                self.role_shift ^= 1;
+                self.phase = Phase::Retrying { ticks: 0, reason };
+                let event = Event::RolesSwapped {
+                    k: prev.record.k,
+                    rejected_qc: qc,
+                    independent: alternating_independent(prev.record.k, self.role_shift),
+                };
+                return self.command(vec![event]);
+            }
             self.phase = Phase::RollingBack { ticks: 0, reason };
             return self.command(Vec::new());
         }
         self.resenses = 0;
-        self.last = Some(Accepted {
-            record,
-            commanded: self.commanded,
-        });
-        let mut events = vec![Event::StepAccepted(record)];
-        if self.k >= p.max_steps {
-            return self.finish(StopReason::StepLimit { steps: self.k }, events);
-        }
+        self.retrying = false;
         let input = StepInput {
             k: self.k,
+            independent: alternating_independent(self.k, self.role_shift),
             joints: q,
             cgx_mm: cgx,
             grasp_force_n: record.grasp_force_n,
             distance_mm,
         };
+        self.last = Some(Accepted {
+            record,
+            commanded: self.commanded,
+            input,
+        });
+        let events = vec![Event::StepAccepted(record)];
+        if self.k >= p.max_steps {
+            return self.finish(StopReason::StepLimit { steps: self.k }, events);
+        }
         match plan_step(&p, &input) {
-            Ok(plan) => {
-                self.commanded = plan.targets;
-                self.planned_distance_mm = Some(plan.distance_mm);
-                self.k += 1;
-                self.phase = Phase::Settling { ticks: 0 };
-                self.command(std::mem::take(&mut events))
-            }
+            Ok(plan) => self.start_step(input.k, &plan, events),
             Err(reason) => self.finish(reason, events),
         }
+    }
+
+    /// Start the move planned from step `k` to step k+1.
+    fn start_step(&mut self, k: u32, plan: &StepPlan, events: Vec<Event>) -> Command {
+        self.commanded = plan.targets;
+        self.planned_distance_mm = Some(plan.distance_mm);
+        self.k = k + 1;
+        self.phase = Phase::Settling { ticks: 0 };
+        self.command(events)
     }
 
     /// The contact point of `finger` at the last accepted step, world (x, z), mm.

@@ -10,5 +10,5 @@ mod types;
 
 pub use machine::{Controller, Phase};
 pub use params::{ControllerParams, ParamError, SettleParams};
-pub use plan::{ForceAction, StepInput, StepPlan, plan_step};
+pub use plan::{ForceAction, StepInput, StepPlan, alternating_independent, plan_step};
 pub use types::{Command, Event, Observation, StepRecord, StopReason};

@@ -57,6 +57,13 @@ pub struct ControllerParams {
     /// stopping with `contact_lost`. 0 stops at once. Default 0.
     #[serde(default)]
     pub contact_loss_resenses: u32,
+    /// Guard against a stop that only one role assignment causes: when the step planned
+    /// with one finger independent worsens Qc, move back to the previous contacts and plan
+    /// that step again with the other finger independent; stop only when both assignments
+    /// worsen Qc in a row. `false` is the paper's rule (stop on the first worse step).
+    /// Default false.
+    #[serde(default)]
+    pub swap_roles_on_worsening: bool,
     /// A pad with less force than this counts as not in contact; during the grasp each
     /// finger approaches until its pad reads this much, then both squeeze together, N.
     pub contact_min_force_n: f64,
@@ -90,6 +97,7 @@ impl Default for ControllerParams {
             qc_tolerance: 0.0,
             worsening_resenses: 0,
             contact_loss_resenses: 0,
+            swap_roles_on_worsening: false,
             contact_min_force_n: 0.05,
             open_deg: [-20.0, -20.0, -20.0, -20.0],
             close_step_deg: [0.05, 0.0, 0.05, 0.0],

@@ -17,8 +17,11 @@ use crate::kinematics::{Contact, IkError, fk, ik};
 /// What the planner needs from step k.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepInput {
-    /// Step index k (the independent finger is f1 on even k, f2 on odd k).
+    /// Step index k.
     pub k: u32,
+    /// The finger that moves toward 0 (the controller alternates it: see
+    /// [`alternating_independent`]).
+    pub independent: Finger,
     /// Sensed joints at step k, rad.
     pub joints: PlanarJoints,
     /// Sensed [cgx1, cgx2], mm.
@@ -73,13 +76,19 @@ fn toward_zero(theta: f64, step: f64) -> f64 {
     theta - theta.signum() * step.min(theta.abs())
 }
 
-/// Plan step k -> k+1, or say why the hand cannot move.
-pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
-    let ind = if input.k.is_multiple_of(2) {
+/// The paper's role alternation: f1 is the independent finger on even k, f2 on odd k.
+/// `shift` (0 or 1) swaps the roles from then on (the role-swap guard).
+pub fn alternating_independent(k: u32, shift: u32) -> Finger {
+    if (k + shift).is_multiple_of(2) {
         Finger::F1
     } else {
         Finger::F2
-    };
+    }
+}
+
+/// Plan step k -> k+1, or say why the hand cannot move.
+pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
+    let ind = input.independent;
     let fol = ind.other();
     let action = force_action(p, input.grasp_force_n);
     let delta = match action {

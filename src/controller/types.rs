@@ -36,6 +36,16 @@ pub enum Event {
     },
     /// A manipulation step was sensed and accepted.
     StepAccepted(StepRecord),
+    /// The role-swap guard: the step from accepted step `k` worsened Qc (to `rejected_qc`);
+    /// the hand moves back and plans it again with `independent` as the independent finger.
+    RolesSwapped {
+        /// The accepted step planned from again.
+        k: u32,
+        /// Qc of the rejected step.
+        rejected_qc: f64,
+        /// The independent finger of the new plan.
+        independent: Finger,
+    },
     /// The run stopped; the controller holds its last targets from now on.
     Stopped(StopReason),
 }

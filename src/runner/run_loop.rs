@@ -166,7 +166,7 @@ fn drive<B: HandBackend + ?Sized>(
                     out.stop = Some(*r);
                     stopped_at = Some(t);
                 }
-                Event::Opened | Event::Grasped { .. } => {}
+                Event::Opened | Event::Grasped { .. } | Event::RolesSwapped { .. } => {}
             }
         }
         let object = backend.object_state();
