@@ -21,12 +21,12 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
 }
 
 /// Among the first 12 runs of each shipped object campaign (docs/campaigns/<name>/runs.csv,
-/// the rows are deterministic) the full campaigns measured: cylinder 9 met, 0 dropped;
-/// ellipsoid 10 met, 2 dropped; two-curvature 11 met, 0 dropped. The floors allow one run
+/// the rows are deterministic) the full campaigns measured: cylinder 11 met, 0 dropped;
+/// ellipsoid 11 met, 1 dropped; two-curvature 12 met, 0 dropped. The floors allow one run
 /// less, the drop bounds no more drops.
-const CYLINDER: (usize, u64) = (8, 0);
-const ELLIPSOID: (usize, u64) = (9, 2);
-const TWO_CURVATURE: (usize, u64) = (10, 0);
+const CYLINDER: (usize, u64) = (10, 0);
+const ELLIPSOID: (usize, u64) = (10, 1);
+const TWO_CURVATURE: (usize, u64) = (11, 0);
 
 /// A quick campaign: few manipulation steps, so each run takes a fraction of a second.
 const QUICK: &str = r#"runs = 6
@@ -94,12 +94,15 @@ fn shipped_campaigns_load() {
         [
             "controller_params",
             "cylinder",
+            "cylinder_guarded",
             "cylinder_resense",
             "ellipsoid",
+            "ellipsoid_guarded",
             "parity_cylinder",
             "push_grasp_axis",
             "push_in_plane",
-            "two_curvature"
+            "two_curvature",
+            "two_curvature_guarded"
         ]
     );
 }

@@ -9,12 +9,11 @@ mod support;
 
 use support::cli::{report, root, sdh2, text as show};
 
-/// Not run by default: parity is issue 9's open criterion and it does not hold on the
-/// SDH2-like hand model (measured on an idle machine, 20 runs: 20/20 on the simulator,
-/// 11/20 through the virtual hand, early `quality_worsened` stops; this 5-run form failed
-/// with 2/5). Run it with `cargo test --release --test sweep_emulator -- --ignored`.
+/// The 5-run form of issue 9's parity campaign (about 2.5 min). Measured with 20 runs (the
+/// closing note of issue 9 has the figures): simulator 20/20, protocol 18/20 on a loaded
+/// machine, inside the simulator's 95 % interval; before the virtual firmware stopped adding
+/// its own integral to the simulated servo and the twist friction stopped creeping, 8/20.
 #[test]
-#[ignore = "issue 9: protocol-path parity fails on the current hand model (11/20 vs 20/20)"]
 fn parity_campaign_through_the_virtual_hand() {
     let campaign = root().join("campaigns/parity_cylinder.toml");
     let c = campaign.to_str().unwrap();

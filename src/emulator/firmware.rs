@@ -27,16 +27,6 @@ pub const POSITION_TOLERANCE_DEG: f64 = 0.5;
 pub const SETTLE_S: f64 = 0.25;
 /// Below this speed an axis short of its target after [`SETTLE_S`] counts as blocked, deg/s.
 const BLOCKED_SPEED_DEG_S: f64 = 1.0;
-/// The position loop's integral zone, deg: within it the servo of a finger without contact
-/// removes the static error (the simulated finger sags about 0.9 deg under gravity on its
-/// soft joint motor). A finger whose pads sense contact, or one farther off, gets no
-/// correction, so grasps stay as compliant as on the simulator backend (an emulation choice:
-/// the real firmware's servo is not published).
-const INTEGRAL_ZONE_DEG: f64 = 1.5;
-/// A pad with a cell above this many counts is in contact (for the integral only).
-const CONTACT_COUNTS: u16 = 50;
-/// Integral gain, 1/s (a static error decays with a time constant of 1/gain).
-const INTEGRAL_GAIN_PER_S: f64 = 12.0;
 
 /// The firmware's state plus the simulated hand it drives.
 pub struct VirtualSdh {
@@ -59,8 +49,6 @@ pub struct VirtualSdh {
     arrived_s: [Option<f64>; NUM_AXES],
     /// Reference velocity of the velocity controllers, deg/s.
     ref_vel_deg_s: [f64; NUM_AXES],
-    /// The position loop's integral correction added to the set-point, deg.
-    integral_deg: [f64; NUM_AXES],
     /// Emit `@` debug lines before `m` replies (firmware before 0.0.3.1).
     pub debug_lines: bool,
     /// Absolute-encoder error added to reported angles, deg: `+e` on even axes, `-e` on odd
@@ -70,16 +58,6 @@ pub struct VirtualSdh {
     pub report: EmulatorReport,
     /// Emulator clock, s.
     pub time_s: f64,
-}
-
-/// Whether SDH axis `i` moves a finger in contact (axis 0 turns fingers 0 and 2).
-fn axis_touches(i: usize, touching: &[bool; 3]) -> bool {
-    match i {
-        0 => touching[0] || touching[2],
-        1 | 2 => touching[0],
-        3 | 4 => touching[1],
-        _ => touching[2],
-    }
 }
 
 fn deg(q: &JointVector) -> [f64; NUM_AXES] {
@@ -111,7 +89,6 @@ impl VirtualSdh {
             actual_vel_deg_s: [0.0; NUM_AXES],
             arrived_s: [Some(0.0); NUM_AXES],
             ref_vel_deg_s: [0.0; NUM_AXES],
-            integral_deg: [0.0; NUM_AXES],
             debug_lines: false,
             encoder_error_deg: 0.0,
             report: EmulatorReport::default(),
@@ -150,7 +127,6 @@ impl VirtualSdh {
     /// controllers: at the reference velocity, within the limits), then step the hand.
     pub fn step(&mut self, dt_s: f64) -> Result<(), crate::backend::BackendError> {
         let (lower, upper) = (self.limits_deg(false), self.limits_deg(true));
-        let touching = self.fingers_touching();
         for i in 0..NUM_AXES {
             if self.power[i] && self.controller == 0 {
                 let max = self.velocity_deg_s[i].abs() * dt_s;
@@ -173,20 +149,13 @@ impl VirtualSdh {
                     (self.setpoint_deg[i] + self.ref_vel_deg_s[i] * dt_s).clamp(lower[i], upper[i]);
                 self.motion_target_deg[i] = self.setpoint_deg[i];
             }
-            let err = self.setpoint_deg[i] - self.actual_deg[i];
-            self.integral_deg[i] =
-                if self.power[i] && err.abs() <= INTEGRAL_ZONE_DEG && !axis_touches(i, &touching) {
-                    (self.integral_deg[i] + INTEGRAL_GAIN_PER_S * err * dt_s)
-                        .clamp(-INTEGRAL_ZONE_DEG, INTEGRAL_ZONE_DEG)
-                } else {
-                    0.0
-                };
             let heat = if self.power[i] { 0.02 } else { -0.01 };
             self.temps_c[i] = (self.temps_c[i] + heat * dt_s).max(30.0);
         }
-        let servo: [f64; NUM_AXES] =
-            std::array::from_fn(|i| self.setpoint_deg[i] + self.integral_deg[i]);
-        self.hand.command_targets(&JointVector::from_deg(servo))?;
+        // The set-point goes to the hand's own servo: the simulated SDH2 has the position
+        // loop (PI with the library's velocity/acceleration limits), as the real one has.
+        self.hand
+            .command_targets(&JointVector::from_deg(self.setpoint_deg))?;
         self.hand.advance(dt_s)?;
         let now = deg(&self.hand.read_joints()?);
         for ((vel, new), old) in self
@@ -200,20 +169,6 @@ impl VirtualSdh {
         self.actual_deg = now;
         self.time_s += dt_s;
         Ok(())
-    }
-
-    /// Which SDH fingers (0, 1 = thumb, 2) have a pad in contact in the hand's tactile frame.
-    fn fingers_touching(&mut self) -> [bool; 3] {
-        let Ok(frame) = self.hand.read_tactile() else {
-            return [false; 3];
-        };
-        let mut out = [false; 3];
-        for m in crate::tactile::MatrixLayout::all() {
-            if frame.matrix(&m).iter().any(|&c| c > CONTACT_COUNTS) {
-                out[m.index / 2] = true;
-            }
-        }
-        out
     }
 
     /// Position limits in degrees (`upper` or lower), rounded to 1e-6 deg so that an exact

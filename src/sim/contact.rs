@@ -125,45 +125,83 @@ pub(crate) fn pad_contacts(
     }
 }
 
-/// Soft-finger twist friction on the object, from the last step's pad contacts: per pad,
-/// an angular impulse about the pad's force-weighted contact normal that stops the
-/// object's spin about it, bounded by `mu * N * radius * dt`. The fingers' own spin
-/// about their pad normals is taken as zero (their joint axes lie in the pad planes).
-pub(crate) fn apply_twist_friction(
-    pw: &mut PhysicsWorld,
-    object_body: RigidBodyHandle,
-    pads: usize,
-    contacts: &[RawContact],
-    mu: f64,
-    radius_mm: f64,
-) {
-    // Nothing touches: leave the body alone (get_mut marks it modified for the pipeline).
-    if radius_mm <= 0.0 || mu <= 0.0 || contacts.is_empty() {
-        return;
-    }
-    let dt = f64::from(pw.integration_parameters.dt);
-    let Some(body) = pw.bodies.get_mut(object_body) else {
-        return;
-    };
-    if !body.is_dynamic() {
-        return;
-    }
-    for pad in 0..pads {
-        let (mut weighted, mut force_n) = (Vector::ZERO, 0.0);
-        for c in contacts.iter().filter(|c| c.pad == pad) {
-            weighted += c.normal * c.force_n as f32;
-            force_n += c.force_n;
+/// Fraction of the held twist error corrected per physics step (Baumgarte-style).
+const TWIST_CORRECTION_PER_STEP: f64 = 0.2;
+
+/// Soft-finger twist friction on the object, from the last step's pad contacts. Per pad, an
+/// angular impulse about the pad's force-weighted contact normal, bounded by
+/// `mu * N * radius * dt`, that stops the object's spin about it and undoes the twist it has
+/// accumulated since the pad stuck: static friction, so a steady torque about the grasp axis
+/// (gravity on an off-axis centre of mass) does not make the object creep. When the bound is
+/// reached the pad slips and every pad's held twist is forgotten. The fingers' own spin about their
+/// pad normals is taken as zero (their joint axes lie in the pad planes).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TwistFriction {
+    /// Twist of the object about each pad's normal since the pad stuck, rad.
+    held_rad: Vec<f64>,
+}
+
+impl TwistFriction {
+    /// Apply one step's twist friction to `object_body` (before the rapier step).
+    pub(crate) fn apply(
+        &mut self,
+        pw: &mut PhysicsWorld,
+        object_body: RigidBodyHandle,
+        pads: usize,
+        contacts: &[RawContact],
+        mu: f64,
+        radius_mm: f64,
+    ) {
+        self.held_rad.resize(pads, 0.0);
+        // Nothing touches: leave the body alone (get_mut marks it modified for the pipeline).
+        if radius_mm <= 0.0 || mu <= 0.0 || contacts.is_empty() {
+            self.held_rad.fill(0.0);
+            return;
         }
-        let n = weighted.normalize_or_zero();
-        if force_n <= 0.0 || n == Vector::ZERO {
-            continue;
+        let dt = f64::from(pw.integration_parameters.dt);
+        let Some(body) = pw.bodies.get_mut(object_body) else {
+            return;
+        };
+        if !body.is_dynamic() {
+            return;
         }
-        let inv_inertia = n.dot(body.mass_properties().effective_world_inv_inertia * n);
-        if inv_inertia <= 0.0 {
-            continue;
+        // The twist each pad held through the last step, from the spin the step ended with
+        // (positions integrate that velocity), before any of this step's impulses.
+        let spin_of = |body: &RigidBody, n: Vector| f64::from(body.angvel().dot(n));
+        let mut axes = Vec::with_capacity(pads);
+        for (pad, held) in self.held_rad.iter_mut().enumerate() {
+            let (mut weighted, mut force_n) = (Vector::ZERO, 0.0);
+            for c in contacts.iter().filter(|c| c.pad == pad) {
+                weighted += c.normal * c.force_n as f32;
+                force_n += c.force_n;
+            }
+            let n = weighted.normalize_or_zero();
+            if force_n <= 0.0 || n == Vector::ZERO {
+                *held = 0.0;
+            } else {
+                *held += spin_of(body, n) * dt;
+                axes.push((pad, n, force_n));
+            }
         }
-        let stop = body.angvel().dot(n) / inv_inertia;
-        let limit = (mu * force_n * radius_mm * 1e-3 * dt) as f32;
-        body.apply_torque_impulse(-n * stop.clamp(-limit, limit), false);
+        let mut slipped = false;
+        for (pad, n, force_n) in axes {
+            let held = &mut self.held_rad[pad];
+            let inv_inertia =
+                f64::from(n.dot(body.mass_properties().effective_world_inv_inertia * n));
+            if inv_inertia <= 0.0 {
+                *held = 0.0;
+                continue;
+            }
+            // Earlier pads' impulses of this step included in the spin.
+            let wanted = (spin_of(body, n) + TWIST_CORRECTION_PER_STEP * *held / dt) / inv_inertia;
+            let limit = mu * force_n * radius_mm * 1e-3 * dt;
+            slipped |= wanted.abs() > limit;
+            body.apply_torque_impulse(-n * wanted.clamp(-limit, limit) as f32, false);
+        }
+        if slipped {
+            // One pad slipping lets the object turn: every pad holds from the new attitude
+            // (pads forgetting one at a time would pull against each other).
+            self.held_rad.fill(0.0);
+        }
     }
 }

@@ -6,8 +6,8 @@ use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
 use super::skin::{SkinSample, object_sdf_mm, skin_samples};
 
-/// The skin model only looks this far (mm, along and across the pad) beyond the solver's
-/// contact points for the patch.
+/// The skin model only looks this far (mm, along the pad) beyond the solver's contact points
+/// for the patch; across the pad it looks at the whole width.
 const SKIN_SEARCH_MM: f64 = 10.0;
 use super::servo::Reference;
 use super::world::{BuildError, RawContact, World, mm};
@@ -296,22 +296,20 @@ impl SimHand {
                 )
             {
                 // Only the part of the pad around the solver's contact points.
-                let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
                 for c in self.samples.iter().filter(|c| c.pad == pi) {
                     let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
-                    let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
-                    lo = [lo[0].min(pc.cgx_mm), lo[1].min(pc.cgy_mm)];
-                    hi = [hi[0].max(pc.cgx_mm), hi[1].max(pc.cgy_mm)];
+                    let cgx = pad_coordinates(layout.part, [p.x, p.y, p.z]).cgx_mm;
+                    (lo, hi) = (lo.min(cgx), hi.max(cgx));
                 }
                 let to_object = obj * pose;
                 let shape = &self.config.object.shape;
                 let reach = SKIN_SEARCH_MM;
                 self.weights.clear();
                 self.weights.extend(self.skin[pi].iter().map(|t| {
-                    let near = t.cgx_mm >= lo[0] - reach
-                        && t.cgx_mm <= hi[0] + reach
-                        && t.cgy_mm >= lo[1] - reach
-                        && t.cgy_mm <= hi[1] + reach;
+                    // Along the pad only: across it, where rapier puts a line contact's
+                    // solver point (anywhere from edge to edge) says nothing about the patch.
+                    let near = t.cgx_mm >= lo - reach && t.cgx_mm <= hi + reach;
                     if !near {
                         return 0.0;
                     }

@@ -10,7 +10,7 @@
 //! twist friction of the hand with r = 0.002 / 0.4 m = 5 mm.
 
 use super::config::MotorOptions;
-use super::contact::{PadCollider, RawContact, apply_twist_friction, pad_contacts};
+use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
 use super::world::finger_joint;
 use rapier3d::prelude::*;
 
@@ -117,6 +117,7 @@ pub struct Pinch {
     object_body: RigidBodyHandle,
     object_collider: ColliderHandle,
     contacts: Vec<RawContact>,
+    twist: TwistFriction,
     steps: u64,
     dt_s: f64,
     /// Pad forces of the last [`FORCE_WINDOW`] steps (ring), N.
@@ -255,6 +256,7 @@ impl Pinch {
             object_body,
             object_collider,
             contacts: Vec::new(),
+            twist: TwistFriction::default(),
             steps: 0,
             dt_s: options.dt_s,
             recent_forces_n: Vec::with_capacity(FORCE_WINDOW),
@@ -265,7 +267,7 @@ impl Pinch {
     /// step, reading the pad contacts).
     pub fn step(&mut self, n: u64) {
         for _ in 0..n {
-            apply_twist_friction(
+            self.twist.apply(
                 &mut self.pw,
                 self.object_body,
                 self.pads.len(),

@@ -2,9 +2,12 @@
 //! load at a point of the pad is how far the object reaches into that layer there, measured
 //! on the exact object geometry (not the physics hull), sampled on a grid finer than the
 //! texels and handed to the texels with bilinear weights. The pad's
-//! solver normal force is shared out in those proportions. A ring of samples beyond the pad edges
-//! takes part in the sharing but is not reported, so a patch hanging over an edge loses the
-//! part that is off the sensor.
+//! solver normal force is shared out in those proportions. Samples beyond the sensing rows
+//! (the pad surface goes on past the first and last rows) take part in the sharing but are
+//! not reported, so a patch hanging over the end of the sensor loses the part that is off it.
+//! Across the pad the skin ends where the pad does (the collider is as wide as the matrix):
+//! the edge columns take the load up to the pad's edges, so a line contact across the whole
+//! pad (a cylinder longer than the pad is wide) reads its full force.
 //!
 //! Why: the physics uses convex hulls for the ellipsoid and the two-curvature body, and the
 //! hull's contact manifold is one facet that stays selected until another one is deeper, so
@@ -19,7 +22,7 @@ use crate::kinematics::{
 };
 use crate::tactile::{CELLS_X, MatrixLayout};
 
-/// Virtual texels beyond each pad edge that share the load but are not reported.
+/// Virtual texels beyond the first and last rows that share the load but are not reported.
 const BORDER_TEXELS: isize = 2;
 
 /// Point of the pad surface at pad coordinates, extended beyond the sensing area (flat
@@ -76,11 +79,12 @@ pub(crate) fn skin_samples(m: &MatrixLayout) -> Vec<SkinSample> {
     };
     let mut out = Vec::new();
     let n_rows = (rows - 1 + 2 * BORDER_TEXELS) as usize * SUB_X;
-    let n_cols = (cols - 1 + 2 * BORDER_TEXELS) as usize * SUB_Y;
+    // Across: from edge to edge of the pad (column coordinates -0.5 .. cols - 0.5).
+    let n_cols = cols as usize * SUB_Y;
     for i in 0..=n_rows {
         let u_row = -(BORDER_TEXELS as f64) + i as f64 / SUB_X as f64;
         for j in 0..=n_cols {
-            let u_col = -(BORDER_TEXELS as f64) + j as f64 / SUB_Y as f64;
+            let u_col = -0.5 + j as f64 / SUB_Y as f64;
             let (cgx, cgy) = (m.row_cgx_mm(u_row), MatrixLayout::col_cgy_mm(u_col));
             let Some(link_mm) = surface_link_mm(m.part, cgx, cgy) else {
                 continue;
@@ -88,11 +92,13 @@ pub(crate) fn skin_samples(m: &MatrixLayout) -> Vec<SkinSample> {
             let (r0, c0) = (u_row.floor(), u_col.floor());
             let (fr, fc) = (u_row - r0, u_col - c0);
             let (r0, c0) = (r0 as isize, c0 as isize);
+            // The edge columns reach the pad's edges.
+            let (ca, cb) = (c0.clamp(0, cols - 1), (c0 + 1).clamp(0, cols - 1));
             let targets = [
-                (cell_of(r0, c0), (1.0 - fr) * (1.0 - fc)),
-                (cell_of(r0 + 1, c0), fr * (1.0 - fc)),
-                (cell_of(r0, c0 + 1), (1.0 - fr) * fc),
-                (cell_of(r0 + 1, c0 + 1), fr * fc),
+                (cell_of(r0, ca), (1.0 - fr) * (1.0 - fc)),
+                (cell_of(r0 + 1, ca), fr * (1.0 - fc)),
+                (cell_of(r0, cb), (1.0 - fr) * fc),
+                (cell_of(r0 + 1, cb), fr * fc),
             ];
             out.push(SkinSample {
                 cgx_mm: cgx,
@@ -220,13 +226,26 @@ mod tests {
             let w: f64 = s.targets.iter().map(|t| t.1).sum();
             assert!((w - 1.0).abs() < 1e-12);
         }
-        // Every sample whose four texels are all real and active hands its load to them with
-        // the sample itself as their barycenter.
+        // The skin ends at the pad's edges across the pad; between the edge columns' centres
+        // and the edges, samples load the edge column alone.
+        let edge_col = MatrixLayout::col_cgy_mm((CELLS_X - 1) as f64);
+        for s in &samples {
+            assert!(s.cgy_mm.abs() <= 10.2 + 1e-9, "{s:?}");
+            if s.cgy_mm.abs() > edge_col + 1e-9 {
+                let col = if s.cgy_mm < 0.0 { 0 } else { CELLS_X - 1 };
+                for (cell, w) in s.targets {
+                    if let Some(cell) = cell.filter(|_| w > 0.0) {
+                        assert_eq!((cell - d.offset) % CELLS_X, col, "{s:?}");
+                    }
+                }
+            }
+        }
+        // Every sample between the column centres whose four texels are all real and active
+        // hands its load to them with the sample itself as their barycenter.
         let mut interior = 0;
-        for s in samples
-            .iter()
-            .filter(|s| s.targets.iter().all(|t| t.0.is_some()))
-        {
+        for s in samples.iter().filter(|s| {
+            s.cgy_mm.abs() <= edge_col + 1e-9 && s.targets.iter().all(|t| t.0.is_some())
+        }) {
             let (mut x, mut y) = (0.0, 0.0);
             for (cell, w) in s.targets {
                 let i = cell.unwrap_or_else(|| unreachable!()) - d.offset;

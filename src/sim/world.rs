@@ -7,7 +7,7 @@
 
 use super::config::{MotorOptions, SimConfig};
 pub(crate) use super::contact::{PadCollider, RawContact};
-use super::contact::{apply_twist_friction, pad_contacts};
+use super::contact::{TwistFriction, pad_contacts};
 use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
 use super::objects::insert_object;
 use crate::hand::{Axis, NUM_AXES};
@@ -243,6 +243,8 @@ pub(crate) struct World {
     pub actuators: [Actuator; NUM_AXES],
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
+    /// The pads' static twist friction state.
+    pub twist: TwistFriction,
 }
 
 /// Why the world could not be built.
@@ -513,6 +515,7 @@ impl World {
             actuators,
             object_body,
             object_collider,
+            twist: TwistFriction::default(),
         };
         // Initial joint angles: displace each joint from 0, then place the bodies.
         let PhysicsWorld {
@@ -622,9 +625,9 @@ impl World {
         );
     }
 
-    /// Soft-finger twist friction on the object; see [`apply_twist_friction`].
+    /// Soft-finger twist friction on the object; see [`TwistFriction`].
     pub fn apply_twist_friction(&mut self, contacts: &[RawContact], mu: f64, radius_mm: f64) {
-        apply_twist_friction(
+        self.twist.apply(
             &mut self.pw,
             self.object_body,
             self.pads.len(),
