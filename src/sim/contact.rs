@@ -133,12 +133,15 @@ const TWIST_CORRECTION_PER_STEP: f64 = 0.2;
 /// `mu * N * radius * dt`, that stops the object's spin about it and undoes the twist it has
 /// accumulated since the pad stuck: static friction, so a steady torque about the grasp axis
 /// (gravity on an off-axis centre of mass) does not make the object creep. When the bound is
-/// reached the pad slips and every pad's held twist is forgotten. The fingers' own spin about their
-/// pad normals is taken as zero (their joint axes lie in the pad planes).
+/// reached the pad slips and every pad's held twist is forgotten. The fingers' own spin
+/// about their pad normals is taken as zero (their joint axes lie in the pad planes).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct TwistFriction {
     /// Twist of the object about each pad's normal since the pad stuck, rad.
     held_rad: Vec<f64>,
+    /// Scratch of one step: (pad, normal, force) of each pad in contact (kept to reuse its
+    /// allocation on the physics hot path).
+    axes: Vec<(usize, Vector, f64)>,
 }
 
 impl TwistFriction {
@@ -168,7 +171,7 @@ impl TwistFriction {
         // The twist each pad held through the last step, from the spin the step ended with
         // (positions integrate that velocity), before any of this step's impulses.
         let spin_of = |body: &RigidBody, n: Vector| f64::from(body.angvel().dot(n));
-        let mut axes = Vec::with_capacity(pads);
+        self.axes.clear();
         for (pad, held) in self.held_rad.iter_mut().enumerate() {
             let (mut weighted, mut force_n) = (Vector::ZERO, 0.0);
             for c in contacts.iter().filter(|c| c.pad == pad) {
@@ -180,11 +183,11 @@ impl TwistFriction {
                 *held = 0.0;
             } else {
                 *held += spin_of(body, n) * dt;
-                axes.push((pad, n, force_n));
+                self.axes.push((pad, n, force_n));
             }
         }
         let mut slipped = false;
-        for (pad, n, force_n) in axes {
+        for &(pad, n, force_n) in &self.axes {
             let held = &mut self.held_rad[pad];
             let inv_inertia =
                 f64::from(n.dot(body.mass_properties().effective_world_inv_inertia * n));

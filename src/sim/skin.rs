@@ -188,6 +188,7 @@ fn two_circle_hull_sdf(x: f64, z: f64, ra: f64, rb: f64, h: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::geometry::PAD_HALF_WIDTH_MM;
 
     #[test]
     fn distances_of_simple_points() {
@@ -230,7 +231,7 @@ mod tests {
         // and the edges, samples load the edge column alone.
         let edge_col = MatrixLayout::col_cgy_mm((CELLS_X - 1) as f64);
         for s in &samples {
-            assert!(s.cgy_mm.abs() <= 10.2 + 1e-9, "{s:?}");
+            assert!(s.cgy_mm.abs() <= PAD_HALF_WIDTH_MM + 1e-9, "{s:?}");
             if s.cgy_mm.abs() > edge_col + 1e-9 {
                 let col = if s.cgy_mm < 0.0 { 0 } else { CELLS_X - 1 };
                 for (cell, w) in s.targets {
