@@ -1,7 +1,12 @@
 //! parry has no exact ellipsoid: the simulator uses a convex hull with vertices `facet_deg`
 //! apart. This shows what the resolution does to the barycenter trace: f1 presses an
-//! ellipsoid fixture that is slowly pitched about y0, so the contact rolls along the pad. On a
-//! smooth ellipsoid `cgx` would change smoothly; on the hull it moves in steps of one facet.
+//! ellipsoid fixture that is slowly pitched about y0, so the contact rolls along the pad.
+//! The pad image comes from the exact ellipsoid (the skin model); the hull only places the
+//! solver contact and carries the force. With the contacts right (an ellipsoid's world is in
+//! millimetres, see `sim::units`) a 10 deg hull gives the same smooth trace as a 2 deg one.
+//! In metres, where parry misplaced contacts on the pad's arc, the 10 deg hull's trace jumped
+//! twice as far per frame as the 2 deg one's, which this test used to assert as the effect of
+//! the facets.
 //!
 //! Run with `cargo test --release --test sim_ellipsoid -- --nocapture` to see the numbers.
 
@@ -94,7 +99,7 @@ fn max_step(t: &[f64]) -> f64 {
 }
 
 #[test]
-fn finer_ellipsoid_hulls_give_smoother_barycenter_traces() {
+fn ellipsoid_barycenter_traces_are_smooth_at_any_hull_resolution() {
     let coarse = trace(10.0);
     let fine = trace(2.0);
     let span = |t: &[f64]| {
@@ -116,15 +121,23 @@ fn finer_ellipsoid_hulls_give_smoother_barycenter_traces() {
         coarse.len()
     );
     assert!(span(&fine) > 1.0, "the contact must roll along the pad");
+    for (name, t) in [("10 deg", &coarse), ("2 deg", &fine)] {
+        // Under a tenth of a texel per frame, and no bump off the trace's line.
+        assert!(
+            max_step(t) < 0.35,
+            "{name} facets: step {} in {t:?}",
+            max_step(t)
+        );
+        assert!(
+            roughness(t) < 0.3,
+            "{name} facets: {} off a line",
+            roughness(t)
+        );
+    }
     assert!(
-        max_step(&fine) < 1.0,
-        "2 deg facets: step {} in {fine:?}",
-        max_step(&fine)
-    );
-    assert!(
-        max_step(&coarse) > 2.0 * max_step(&fine),
-        "coarse {} vs fine {}",
-        max_step(&coarse),
-        max_step(&fine)
+        (span(&coarse) - span(&fine)).abs() < 0.3,
+        "the contact rolls {} mm on the 10 deg hull, {} mm on the 2 deg one",
+        span(&coarse),
+        span(&fine)
     );
 }

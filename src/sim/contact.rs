@@ -15,7 +15,7 @@ pub(crate) struct PadCollider {
     pub link: usize,
 }
 
-/// A contact point read from the solver manifolds, pad side, world frame (m).
+/// A contact point read from the solver manifolds, pad side, world frame (rapier units).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RawContact {
     pub pad: usize,
@@ -35,6 +35,7 @@ pub(crate) fn pad_contacts(
     pw: &PhysicsWorld,
     pads: &[PadCollider],
     object_collider: ColliderHandle,
+    units_per_m: f64,
     truth: &mut Vec<RawContact>,
     mut samples: Option<&mut Vec<RawContact>>,
 ) {
@@ -76,7 +77,7 @@ pub(crate) fn pad_contacts(
             for c in &m.points {
                 let point = (pos1 * c.local_p1 + pos2 * c.local_p2) * 0.5;
                 if c.data.impulse > 0.0 {
-                    let force_n = f64::from(c.data.impulse) / dt;
+                    let force_n = f64::from(c.data.impulse) / dt / units_per_m;
                     total += force_n;
                     truth.push(RawContact {
                         pad: pi,
@@ -87,7 +88,9 @@ pub(crate) fn pad_contacts(
                 }
                 // Manifolds repeat points; merge those closer than 0.5 mm.
                 if (c.data.impulse > 0.0 || c.dist <= 0.0)
-                    && touching.iter().all(|q| (*q - point).length() > 5e-4)
+                    && touching
+                        .iter()
+                        .all(|q| (*q - point).length() > (5e-4 * units_per_m) as f32)
                 {
                     touching.push(point);
                 }
@@ -99,7 +102,9 @@ pub(crate) fn pad_contacts(
                 continue;
             }
             if let [a, b] = touching[..] {
-                let n = ((b - a).length() / 0.0017).ceil().max(1.0) as usize;
+                let n = ((b - a).length() / (0.0017 * units_per_m) as f32)
+                    .ceil()
+                    .max(1.0) as usize;
                 let share = total / (n + 1) as f64;
                 for k in 0..=n {
                     let point = a + (b - a) * (k as f32 / n as f32);
@@ -135,8 +140,10 @@ const TWIST_CORRECTION_PER_STEP: f64 = 0.2;
 /// (gravity on an off-axis centre of mass) does not make the object creep. When the bound is
 /// reached the pad slips and every pad's held twist is forgotten. The fingers' own spin
 /// about their pad normals is taken as zero (their joint axes lie in the pad planes).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct TwistFriction {
+    /// Length units per metre of the world it acts in.
+    units_per_m: f64,
     /// Twist of the object about each pad's normal since the pad stuck, rad.
     held_rad: Vec<f64>,
     /// Scratch of one step: (pad, normal, force) of each pad in contact (kept to reuse its
@@ -145,6 +152,15 @@ pub(crate) struct TwistFriction {
 }
 
 impl TwistFriction {
+    /// No pad holding a twist yet, in a world of `units_per_m` length units per metre.
+    pub(crate) fn new(units_per_m: f64) -> Self {
+        TwistFriction {
+            units_per_m,
+            held_rad: Vec::new(),
+            axes: Vec::new(),
+        }
+    }
+
     /// Apply one step's twist friction to `object_body` (before the rapier step).
     pub(crate) fn apply(
         &mut self,
@@ -155,6 +171,7 @@ impl TwistFriction {
         mu: f64,
         radius_mm: f64,
     ) {
+        let units_per_m = self.units_per_m;
         self.held_rad.resize(pads, 0.0);
         // Nothing touches: leave the body alone (get_mut marks it modified for the pipeline).
         if radius_mm <= 0.0 || mu <= 0.0 || contacts.is_empty() {
@@ -197,7 +214,8 @@ impl TwistFriction {
             }
             // Earlier pads' impulses of this step included in the spin.
             let wanted = (spin_of(body, n) + TWIST_CORRECTION_PER_STEP * *held / dt) / inv_inertia;
-            let limit = mu * force_n * radius_mm * 1e-3 * dt;
+            // mu * N * r * dt in kg*m^2/s, in the world's length unit.
+            let limit = mu * force_n * radius_mm * 1e-3 * dt * units_per_m * units_per_m;
             slipped |= wanted.abs() > limit;
             body.apply_torque_impulse(-n * wanted.clamp(-limit, limit) as f32, false);
         }

@@ -10,7 +10,7 @@ use super::skin::{SkinSample, object_sdf_mm, skin_samples};
 /// for the patch; across the pad it looks at the whole width.
 const SKIN_SEARCH_MM: f64 = 10.0;
 use super::servo::Reference;
-use super::world::{BuildError, RawContact, World, mm};
+use super::world::{BuildError, RawContact, World};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
@@ -262,7 +262,7 @@ impl SimHand {
             .pw
             .bodies
             .get(self.world.object_body)
-            .map(|b| super::world::from_pose(b.position()).inverse());
+            .map(|b| self.world.units.iso_mm(b.position()).inverse());
         self.pad_force_n.iter_mut().for_each(|f| *f = 0.0);
         if skin {
             for c in &self.contacts {
@@ -272,7 +272,7 @@ impl SimHand {
                 else {
                     continue;
                 };
-                let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
                 if pad_coordinates(layout.part, [p.x, p.y, p.z])
                     .surface_distance_mm
                     .abs()
@@ -298,7 +298,8 @@ impl SimHand {
                 // Only the part of the pad around the solver's contact points.
                 let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
                 for c in self.samples.iter().filter(|c| c.pad == pi) {
-                    let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                    let p =
+                        pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
                     let cgx = pad_coordinates(layout.part, [p.x, p.y, p.z]).cgx_mm;
                     (lo, hi) = (lo.min(cgx), hi.max(cgx));
                 }
@@ -342,7 +343,7 @@ impl SimHand {
                 else {
                     continue;
                 };
-                let p = pose.inverse_transform_point(&Point3::from(mm(c.point)));
+                let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
                 let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
                 if pc.surface_distance_mm.abs() <= max_d {
                     self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
@@ -393,8 +394,9 @@ impl SimHand {
             nalgebra::Translation3::new(position_mm[0], position_mm[1], position_mm[2]),
             super::world::rpy_deg(orientation_rpy_deg),
         );
+        let units = self.world.units;
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
-            b.set_next_kinematic_position(super::world::to_pose(&pose));
+            b.set_next_kinematic_position(units.pose(&pose));
         }
         Ok(())
     }
@@ -473,12 +475,12 @@ impl SimHand {
     /// Ground truth of the object pose and velocity.
     pub fn object_pose(&self) -> ObjectState {
         let b = self.world.pw.bodies.get(self.world.object_body);
-        let p = b.map(|b| super::world::from_pose(b.position()));
+        let p = b.map(|b| self.world.units.iso_mm(b.position()));
         let v = b.map_or(Vector::ZERO, |b| b.linvel());
         ObjectState {
             position_mm: p.map_or([0.0; 3], |p| p.translation.vector.into()),
             orientation_xyzw: p.map_or([0.0, 0.0, 0.0, 1.0], |p| quat_xyzw(&p.rotation)),
-            velocity_mm_s: mm(v),
+            velocity_mm_s: self.world.units.mm(v),
         }
     }
 
@@ -493,7 +495,7 @@ impl SimHand {
             .iter()
             .map(|c| SolverContact {
                 matrix: self.world.pads[c.pad].matrix,
-                point_mm: mm(c.point),
+                point_mm: self.world.units.mm(c.point),
                 normal: [c.normal.x, c.normal.y, c.normal.z].map(f64::from),
                 force_n: c.force_n,
             })
@@ -617,7 +619,7 @@ impl HandBackend for SimHand {
         if !self.released {
             self.release_object();
         }
-        let vec = super::world::vector(v);
+        let vec = self.world.units.si(v);
         let body = self
             .world
             .pw

@@ -2,23 +2,15 @@
 
 use super::config::{ObjectShape, SimConfig};
 use super::geometry::{ellipsoid_points_mm, two_curvature_points_mm};
-use super::world::{BuildError, rpy_deg, to_pose};
+use super::world::{BuildError, Units, rpy_deg};
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
 
-fn vec_m(p_mm: [f64; 3]) -> Vector {
-    Vector::new(
-        (p_mm[0] / 1000.0) as f32,
-        (p_mm[1] / 1000.0) as f32,
-        (p_mm[2] / 1000.0) as f32,
-    )
-}
-
-/// The rapier shape of the object, in the object frame.
-pub(crate) fn object_shape(shape: &ObjectShape) -> Option<SharedShape> {
-    let m = |v: f64| (v / 1000.0) as f32;
+/// The rapier shape of the object, in the object frame, in units `u`.
+pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape> {
+    let m = |v: f64| u.length(v);
     let hull = |pts: Vec<[f64; 3]>| {
-        let pts: Vec<Vector> = pts.into_iter().map(vec_m).collect();
+        let pts: Vec<Vector> = pts.into_iter().map(|p| u.point(p)).collect();
         SharedShape::convex_hull(&pts)
     };
     match *shape {
@@ -56,6 +48,7 @@ pub(crate) fn object_shape(shape: &ObjectShape) -> Option<SharedShape> {
 pub(crate) fn insert_object(
     pw: &mut PhysicsWorld,
     config: &SimConfig,
+    u: Units,
     own: Group,
     others: Group,
 ) -> Result<RigidBodyHandle, BuildError> {
@@ -71,12 +64,12 @@ pub(crate) fn insert_object(
     };
     let body = pw.bodies.insert(
         builder
-            .pose(to_pose(&pose_mm))
+            .pose(u.pose(&pose_mm))
             .can_sleep(false)
             .angular_damping(config.physics.object_angular_damping_per_s as f32),
     );
-    let shape =
-        object_shape(&o.shape).ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
+    let shape = object_shape(&o.shape, u)
+        .ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
     let c = ColliderBuilder::new(shape)
         .mass(o.mass_kg as f32)
         .friction(o.friction as f32)
@@ -87,4 +80,172 @@ pub(crate) fn insert_object(
         ));
     pw.colliders.insert_with_parent(c, body, &mut pw.bodies);
     Ok(body)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::fingertip_mesh;
+    use rapier3d::parry::query::{
+        ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
+    };
+
+    /// Signed distance of a link-frame point (mm) to the fingertip's sensing surface: the
+    /// 16 mm flat at x = 15 up to z = 33.5, then the 60 mm arc centred at x = -45, z = 33.5.
+    fn pad_front_sdf_mm(p: [f64; 3]) -> f64 {
+        if p[2] <= 33.5 {
+            p[0] - 15.0
+        } else {
+            (p[0] + 45.0).hypot(p[2] - 33.5) - 60.0
+        }
+    }
+
+    /// The deepest contact rapier's narrow phase would report between the fingertip hull
+    /// (at the identity) and `shape` at `pose_mm`, mm (negative = penetration).
+    fn manifold_distance_mm(
+        u: Units,
+        pad: &SharedShape,
+        shape: &SharedShape,
+        pose_mm: &Isometry3<f64>,
+    ) -> Option<f64> {
+        let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+        DefaultQueryDispatcher
+            .contact_manifolds(
+                &u.pose(pose_mm),
+                pad.as_ref(),
+                shape.as_ref(),
+                u.length(2.0),
+                &mut manifolds,
+                &mut None,
+            )
+            .ok()?;
+        let unit_mm = f64::from(u.length(1.0));
+        manifolds
+            .iter()
+            .flat_map(|m| m.points.iter().map(|p| f64::from(p.dist) / unit_mm))
+            .reduce(f64::min)
+    }
+
+    /// A hull placed against the fingertip arc at a known gap (found by bisection on the
+    /// analytic surface and the hull's own vertices) gets its contact at that gap, in the
+    /// length unit of its world. In metres parry got 66 of these 900 ellipsoid poses wrong,
+    /// by up to 10 mm (penetrations reported as gaps); the two-curvature body, which lives in
+    /// metres for its line contacts (see `sim::units`), 6 of 900.
+    #[test]
+    fn hull_contacts_on_the_fingertip_arc_are_where_the_geometry_says() {
+        let semi_axes_mm = [24.0, 25.0, 30.0];
+        let ellipsoid = ObjectShape::Ellipsoid {
+            semi_axes_mm,
+            facet_deg: 3.0,
+        };
+        let shapes = [(ellipsoid_points_mm(semi_axes_mm, 3.0), ellipsoid)];
+        for (vertices, object) in &shapes {
+            let wrong = wrong_arc_contacts(vertices, object);
+            assert!(
+                wrong.is_empty(),
+                "{object:?}: {} of 900 poses wrong: {:?}",
+                wrong.len(),
+                &wrong[..wrong.len().min(5)]
+            );
+        }
+    }
+
+    /// Poses (arc step, rotation, gap) of `object` against the arc whose contact is not at
+    /// the gap, in the world unit of `object`.
+    fn wrong_arc_contacts(
+        vertices: &[[f64; 3]],
+        object: &ObjectShape,
+    ) -> Vec<(i32, f64, f64, Option<f64>)> {
+        let u = Units::for_object(object);
+        let pts: Vec<Vector> = fingertip_mesh()
+            .vertices_mm
+            .into_iter()
+            .map(|p| u.point(p))
+            .collect();
+        let pad = SharedShape::convex_hull(&pts).unwrap();
+        let shape = object_shape(object, u).unwrap();
+        let mut wrong = Vec::new();
+        for k in 0..60 {
+            let th = (k as f64 * 0.5).to_radians();
+            let (normal, foot) = if k == 0 {
+                ([1.0, 0.0, 0.0], [15.0, 0.0, 25.5])
+            } else {
+                (
+                    [th.cos(), 0.0, th.sin()],
+                    [-45.0 + 60.0 * th.cos(), 0.0, 33.5 + 60.0 * th.sin()],
+                )
+            };
+            for rot_deg in [0.0f64, 20.0, 45.0, 70.0, 90.0] {
+                let rot = nalgebra::UnitQuaternion::from_axis_angle(
+                    &nalgebra::Vector3::y_axis(),
+                    rot_deg.to_radians(),
+                );
+                let at = |s: f64| {
+                    Translation3::new(foot[0] + normal[0] * s, 0.0, foot[2] + normal[2] * s)
+                };
+                let gap_at = |s: f64| {
+                    vertices
+                        .iter()
+                        .map(|v| {
+                            pad_front_sdf_mm(
+                                (at(s) * rot * nalgebra::Point3::from(*v)).coords.into(),
+                            )
+                        })
+                        .fold(f64::MAX, f64::min)
+                };
+                for gap in [-0.5, -0.2, 0.3] {
+                    let (mut lo, mut hi) = (0.0, 80.0);
+                    for _ in 0..50 {
+                        let mid = 0.5 * (lo + hi);
+                        if gap_at(mid) < gap {
+                            lo = mid
+                        } else {
+                            hi = mid
+                        }
+                    }
+                    let pose = Isometry3::from_parts(at(0.5 * (lo + hi)), rot);
+                    let got = manifold_distance_mm(u, &pad, &shape, &pose);
+                    if !got.is_some_and(|d| (d - gap).abs() < 0.15) {
+                        wrong.push((k, rot_deg, gap, got));
+                    }
+                }
+            }
+        }
+        wrong
+    }
+
+    /// The same for spheres (a sphere is a ball shape, which parry handles apart from hulls).
+    #[test]
+    fn spheres_touch_the_fingertip_arc_where_the_geometry_says() {
+        let mut wrong = Vec::new();
+        for r in [5.0, 20.0] {
+            let sphere = ObjectShape::Sphere { radius_mm: r };
+            let u = Units::for_object(&sphere);
+            let pts: Vec<Vector> = fingertip_mesh()
+                .vertices_mm
+                .into_iter()
+                .map(|p| u.point(p))
+                .collect();
+            let pad = SharedShape::convex_hull(&pts).unwrap();
+            let ball = object_shape(&sphere, u).unwrap();
+            for k in 0..40 {
+                let th = (k as f64 * 0.75).to_radians();
+                for gap in [-0.5, 0.5] {
+                    let d = 60.0 + r + gap;
+                    let pose =
+                        Isometry3::translation(-45.0 + d * th.cos(), 0.0, 33.5 + d * th.sin());
+                    let got = manifold_distance_mm(u, &pad, &ball, &pose);
+                    if !got.is_some_and(|d| (d - gap).abs() < 0.1) {
+                        wrong.push((r, k, gap, got));
+                    }
+                }
+            }
+        }
+        assert!(
+            wrong.is_empty(),
+            "{} of 160 poses wrong: {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(5)]
+        );
+    }
 }

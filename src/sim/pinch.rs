@@ -147,6 +147,7 @@ impl Pinch {
             options.dt_s,
             options.substeps,
             0.1,
+            1.0,
         );
         pw.gravity = Vector::new(0.0, 0.0, -9.81);
         let hand = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
@@ -215,7 +216,8 @@ impl Pinch {
             ];
             let mut handles = Vec::with_capacity(2);
             for (b1, b2, frame1, m, k) in joints {
-                let joint = finger_joint(frame1, Vector::Y, limits, Some((m, TARGET_Q_RAD[k])));
+                let joint =
+                    finger_joint(frame1, Vector::Y, limits, Some((m, TARGET_Q_RAD[k])), 1.0);
                 handles.push(pw.multibody_joints.insert(b1, b2, joint, true)?);
             }
             super::world::place_joints(
@@ -256,7 +258,7 @@ impl Pinch {
             object_body,
             object_collider,
             contacts: Vec::new(),
-            twist: TwistFriction::default(),
+            twist: TwistFriction::new(1.0),
             steps: 0,
             dt_s: options.dt_s,
             recent_forces_n: Vec::with_capacity(FORCE_WINDOW),
@@ -280,6 +282,7 @@ impl Pinch {
                 &self.pw,
                 &self.pads,
                 self.object_collider,
+                1.0,
                 &mut self.contacts,
                 None,
             );

@@ -2,20 +2,21 @@
 //! finger links on revolute multibody joints with force-based position motors, the base
 //! mimic as a dof coupling, and the object.
 //!
-//! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
-//! leaving this module is converted back to mm / f64.
+//! rapier works in the paper's world frame in f32, in metres or millimetres depending on the
+//! object ([`Units`]); everything leaving this module is converted back to mm, N and f64.
 
 use super::config::{MotorOptions, SimConfig};
 pub(crate) use super::contact::{PadCollider, RawContact};
 use super::contact::{TwistFriction, pad_contacts};
 use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
 use super::objects::insert_object;
+pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 /// Length unit handed to rapier (metres per "typical object size").
-const LENGTH_UNIT_M: f32 = 0.1;
+const LENGTH_UNIT_M: f64 = 0.1;
 /// Natural frequency of rapier's soft contacts in the hand world, Hz (rapier's default is 30,
 /// 60 against fixed bodies).
 const CONTACT_HZ: f32 = 300.0;
@@ -36,55 +37,9 @@ fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
     m
 }
 
-/// nalgebra (mm) pose -> rapier (m) pose.
-pub(crate) fn to_pose(iso_mm: &Isometry3<f64>) -> Pose {
-    let t = iso_mm.translation.vector / 1000.0;
-    let q = iso_mm.rotation.quaternion();
-    Pose::from_parts(
-        Vector::new(t.x as f32, t.y as f32, t.z as f32),
-        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
-    )
-}
-
-/// rapier (m) pose -> nalgebra (mm) pose.
-pub(crate) fn from_pose(p: &Pose) -> Isometry3<f64> {
-    let t = p.translation;
-    let q = p.rotation;
-    Isometry3::from_parts(
-        Translation3::new(
-            f64::from(t.x) * 1000.0,
-            f64::from(t.y) * 1000.0,
-            f64::from(t.z) * 1000.0,
-        ),
-        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            f64::from(q.w),
-            f64::from(q.x),
-            f64::from(q.y),
-            f64::from(q.z),
-        )),
-    )
-}
-
-/// rapier (m) point -> mm.
-pub(crate) fn mm(v: Vector) -> [f64; 3] {
-    [
-        f64::from(v.x) * 1000.0,
-        f64::from(v.y) * 1000.0,
-        f64::from(v.z) * 1000.0,
-    ]
-}
-
 /// A vector in rapier's f32 (no unit change).
 pub(crate) fn vector(v: [f64; 3]) -> Vector {
     Vector::new(v[0] as f32, v[1] as f32, v[2] as f32)
-}
-
-fn vec_m(p_mm: [f64; 3]) -> Vector {
-    Vector::new(
-        (p_mm[0] / 1000.0) as f32,
-        (p_mm[1] / 1000.0) as f32,
-        (p_mm[2] / 1000.0) as f32,
-    )
 }
 
 /// Rotation from roll-pitch-yaw in degrees (URDF convention: Rz(yaw) Ry(pitch) Rx(roll)).
@@ -97,31 +52,36 @@ pub(crate) fn rpy_deg(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 }
 
 /// The solver settings shared by the hand and the pinch bench: `dt`, substeps, `length_unit`
-/// 0.1, no contact recycling (the tactile model needs fresh points), Coulomb friction, and
-/// the penetration left uncorrected.
+/// 0.1 m (in a world of `units_per_m` length units per metre), no contact recycling (the
+/// tactile model needs fresh points), Coulomb friction, and the penetration left uncorrected.
 pub(crate) fn set_integration_parameters(
     ip: &mut IntegrationParameters,
     dt_s: f64,
     substeps: usize,
     allowed_penetration_mm: f64,
+    units_per_m: f64,
 ) {
     ip.dt = dt_s as f32;
     ip.num_solver_iterations = substeps;
-    ip.length_unit = LENGTH_UNIT_M;
+    ip.length_unit = (LENGTH_UNIT_M * units_per_m) as f32;
+    // Unit-free (an error over the length unit).
     ip.contact_recycling = false;
     ip.friction_model = FrictionModel::Coulomb;
-    ip.normalized_allowed_linear_error = (allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M;
+    ip.normalized_allowed_linear_error =
+        (allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M as f32;
 }
 
 /// A finger joint: revolute about `axis` (unit, in the joint frame) at the joint frame
 /// `frame1` of the parent body (the child's frame is the joint frame), limits in rad, no
 /// contacts between the two links, and optionally a force-based position servo (gains and
-/// torque limit of `motor`) with its first target, rad.
+/// torque limit of `motor`, N*m, in a world of `units_per_m` length units per metre) with
+/// its first target, rad.
 pub(crate) fn finger_joint(
     frame1: Pose,
     axis: Vector,
     limits_rad: [f64; 2],
     motor: Option<(MotorOptions, f64)>,
+    units_per_m: f64,
 ) -> GenericJoint {
     let arc = Rotation::from_rotation_arc(Vector::X, axis);
     let mut frame1 = frame1;
@@ -135,15 +95,16 @@ pub(crate) fn finger_joint(
         )
         .contacts_enabled(false);
     if let Some((m, target_rad)) = motor {
+        let nm = units_per_m * units_per_m;
         builder = builder
             .motor_model(JointAxis::AngX, MotorModel::ForceBased)
             .motor_position(
                 JointAxis::AngX,
                 target_rad as f32,
-                m.stiffness_nm_per_rad as f32,
-                m.damping_nm_s_per_rad as f32,
+                (m.stiffness_nm_per_rad * nm) as f32,
+                (m.damping_nm_s_per_rad * nm) as f32,
             )
-            .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
+            .motor_max_force(JointAxis::AngX, (m.max_torque_nm * nm) as f32);
     }
     builder.build()
 }
@@ -184,8 +145,8 @@ pub(crate) fn place_joints(
 
 /// The rapier shape of a model primitive, and the extra rotation it needs (rapier cylinders
 /// run along y, URDF cylinders along z). `None` for a mesh whose hull is degenerate.
-fn shape_of(p: &Primitive) -> Option<(SharedShape, UnitQuaternion<f64>)> {
-    let m = |v: f64| (v / 1000.0) as f32;
+fn shape_of(p: &Primitive, u: Units) -> Option<(SharedShape, UnitQuaternion<f64>)> {
+    let m = |v: f64| u.length(v);
     Some(match p {
         Primitive::Box { half_extents_mm: h } => (
             SharedShape::cuboid(m(h[0]), m(h[1]), m(h[2])),
@@ -202,7 +163,7 @@ fn shape_of(p: &Primitive) -> Option<(SharedShape, UnitQuaternion<f64>)> {
             (SharedShape::ball(m(*radius_mm)), UnitQuaternion::identity())
         }
         Primitive::ConvexMesh { vertices_mm, .. } => {
-            let pts: Vec<Vector> = vertices_mm.iter().map(|v| vec_m(*v)).collect();
+            let pts: Vec<Vector> = vertices_mm.iter().map(|v| u.point(*v)).collect();
             (SharedShape::convex_hull(&pts)?, UnitQuaternion::identity())
         }
     })
@@ -243,6 +204,8 @@ pub(crate) struct World {
     pub actuators: [Actuator; NUM_AXES],
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
+    /// The world's length unit.
+    pub units: Units,
     /// The pads' static twist friction state.
     pub twist: TwistFriction,
 }
@@ -259,12 +222,14 @@ pub(crate) enum BuildError {
 impl World {
     pub fn build(model: &HandModel, config: &SimConfig) -> Result<World, BuildError> {
         let mut pw = PhysicsWorld::new();
+        let u = Units::for_object(&config.object.shape);
         let p = &config.physics;
         set_integration_parameters(
             &mut pw.integration_parameters,
             p.dt_s,
             p.substeps,
             p.allowed_penetration_mm,
+            u.per_m(),
         );
         // Contacts far stiffer than the pads' elastomer: rapier's soft contacts scale with
         // the constraint's effective mass, which the light pad bodies make small.
@@ -275,7 +240,7 @@ impl World {
         pw.integration_parameters.contact_softness = stiff;
         pw.integration_parameters.static_contact_softness = stiff;
         let g = config.gravity_m_s2;
-        pw.gravity = vector(g);
+        pw.gravity = u.si(g);
 
         let world_from_palm = Isometry3::translation(
             WORLD_FROM_PALM_MM[0],
@@ -284,7 +249,7 @@ impl World {
         );
         let palm = pw
             .bodies
-            .insert(RigidBodyBuilder::fixed().pose(to_pose(&world_from_palm)));
+            .insert(RigidBodyBuilder::fixed().pose(u.pose(&world_from_palm)));
         let mut links: Vec<Option<LinkBody>> = vec![None; model.links.len()];
         links[0] = Some(LinkBody {
             body: palm,
@@ -311,17 +276,13 @@ impl World {
             };
             let link = &model.links[j.child];
             let mprops = MassProperties::new(
-                vec_m(link.com_mm),
+                u.point(link.com_mm),
                 link.mass_kg as f32,
-                Vector::new(
-                    link.inertia_kg_m2[0] as f32,
-                    link.inertia_kg_m2[1] as f32,
-                    link.inertia_kg_m2[2] as f32,
-                ),
+                vector(link.inertia_kg_m2.map(|i| f64::from(u.inertia(i)))),
             );
             let body = pw.bodies.insert(
                 RigidBodyBuilder::dynamic()
-                    .pose(to_pose(&(world_from_palm * parent_from_joint)))
+                    .pose(u.pose(&(world_from_palm * parent_from_joint)))
                     .additional_mass_properties(mprops)
                     .can_sleep(false),
             );
@@ -330,7 +291,13 @@ impl World {
                 .sdh_axis
                 .filter(|_| j.mimic.is_none())
                 .map(|ax| (motor_of(config, ax), 0.0));
-            let joint = finger_joint(to_pose(&parent_from_joint), a, j.limits_rad, motor);
+            let joint = finger_joint(
+                u.pose(&parent_from_joint),
+                a,
+                j.limits_rad,
+                motor,
+                u.per_m(),
+            );
             // Each branch leaving the palm gets its own fixed mount body, so that each is a
             // separate (smaller, cheaper) multibody; a mimic joint shares its leader's mount
             // (couplings only work inside one multibody).
@@ -340,7 +307,7 @@ impl World {
                     Some(m) => m,
                     None => pw
                         .bodies
-                        .insert(RigidBodyBuilder::fixed().pose(to_pose(&world_from_palm))),
+                        .insert(RigidBodyBuilder::fixed().pose(u.pose(&world_from_palm))),
                 };
                 mounts[ji] = Some(parent_body);
             }
@@ -381,24 +348,22 @@ impl World {
             let mass_kg = pad_opts.mass_g / 1000.0;
             // A thin plate on the pad face (x ~ 14.8 mm, z ~ 35 mm in the link frame).
             let plate = MassProperties::new(
-                vec_m([14.8, 0.0, 35.0]),
+                u.point([14.8, 0.0, 35.0]),
                 mass_kg as f32,
-                Vector::splat((mass_kg * 4e-4) as f32),
+                Vector::splat(u.inertia(mass_kg * 4e-4)),
             );
             let body = pw.bodies.insert(
                 RigidBodyBuilder::dynamic()
-                    .pose(link_pose * to_pose(&lb.body_from_link_mm))
+                    .pose(link_pose * u.pose(&lb.body_from_link_mm))
                     .additional_mass_properties(plate)
                     .can_sleep(false),
             );
+            // N/m and N*s/m are kg/s^2 and kg/s: the same numbers in any length unit.
             let k = pad_opts.stiffness_n_per_mm * 1000.0;
             let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                .local_frame1(to_pose(&lb.body_from_link_mm))
+                .local_frame1(u.pose(&lb.body_from_link_mm))
                 .local_frame2(Pose::IDENTITY)
-                .limits(
-                    JointAxis::LinX,
-                    [-(pad_opts.thickness_mm / 1000.0) as f32, 0.0],
-                )
+                .limits(JointAxis::LinX, [-u.length(pad_opts.thickness_mm), 0.0])
                 .contacts_enabled(false)
                 .motor_model(JointAxis::LinX, MotorModel::ForceBased)
                 .motor_position(
@@ -407,7 +372,7 @@ impl World {
                     k as f32,
                     pad_opts.damping_n_s_per_m as f32,
                 )
-                .motor_max_force(JointAxis::LinX, 1e4)
+                .motor_max_force(JointAxis::LinX, u.si([1e4, 0.0, 0.0]).x)
                 .build();
             let handle = pw
                 .multibody_joints
@@ -432,13 +397,13 @@ impl World {
                 };
             }
             for s in &link.collisions {
-                let (shape, fix) = shape_of(&s.primitive).ok_or_else(|| {
+                let (shape, fix) = shape_of(&s.primitive, u).ok_or_else(|| {
                     BuildError::DegenerateShape(format!("collision shape of `{}`", link.name))
                 })?;
                 let mut pose = lb.body_from_link_mm * s.link_from_shape_mm;
                 pose.rotation *= fix;
                 let c = ColliderBuilder::new(shape)
-                    .position(to_pose(&pose))
+                    .position(u.pose(&pose))
                     .density(0.0)
                     .friction(config.object.friction as f32)
                     .collision_groups(hand_groups);
@@ -500,7 +465,7 @@ impl World {
                 offset: mm.offset_rad as f32,
             });
         }
-        let object_body = insert_object(&mut pw, config, OBJECT_GROUP, HAND_GROUP)?;
+        let object_body = insert_object(&mut pw, config, u, OBJECT_GROUP, HAND_GROUP)?;
         let object_collider = pw
             .colliders
             .iter()
@@ -515,7 +480,8 @@ impl World {
             actuators,
             object_body,
             object_collider,
-            twist: TwistFriction::default(),
+            units: u,
+            twist: TwistFriction::new(u.per_m()),
         };
         // Initial joint angles: displace each joint from 0, then place the bodies.
         let PhysicsWorld {
@@ -586,8 +552,8 @@ impl World {
                 JointAxis::AngX,
                 target_rad as f32,
                 velocity_rad_s as f32,
-                act.motor.stiffness_nm_per_rad as f32,
-                act.motor.damping_nm_s_per_rad as f32,
+                self.units.torque(act.motor.stiffness_nm_per_rad),
+                self.units.torque(act.motor.damping_nm_s_per_rad),
             );
         }
     }
@@ -601,14 +567,20 @@ impl World {
             .multibody_joints
             .get(sp.handle)
             .and_then(|(mb, id)| mb.link(id))
-            .map_or(0.0, |l| -f64::from(l.joint().coords()[0]) * 1000.0)
+            .map_or(0.0, |l| {
+                self.units.mm(Vector::new(-l.joint().coords()[0], 0.0, 0.0))[0]
+            })
     }
 
     /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
     /// elastomer's compression for a fingertip pad.
     pub fn pad_pose_mm(&self, pad: usize) -> Option<Isometry3<f64>> {
         match self.pad_springs.get(pad).copied().flatten() {
-            Some(sp) => self.pw.bodies.get(sp.body).map(|b| from_pose(b.position())),
+            Some(sp) => self
+                .pw
+                .bodies
+                .get(sp.body)
+                .map(|b| self.units.iso_mm(b.position())),
             None => self.link_pose_mm(self.pads.get(pad)?.link),
         }
     }
@@ -620,6 +592,7 @@ impl World {
             &self.pw,
             &self.pads,
             self.object_collider,
+            self.units.per_m(),
             truth,
             Some(samples),
         );
@@ -641,6 +614,6 @@ impl World {
     pub fn link_pose_mm(&self, link: usize) -> Option<Isometry3<f64>> {
         let lb = self.links.get(link)?;
         let body = self.pw.bodies.get(lb.body)?;
-        Some(from_pose(body.position()) * lb.body_from_link_mm)
+        Some(self.units.iso_mm(body.position()) * lb.body_from_link_mm)
     }
 }
