@@ -22,10 +22,10 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
 
 /// Among the first 12 runs of each shipped object campaign (docs/campaigns/<name>/runs.csv,
 /// the rows are deterministic) the full campaigns measured: cylinder 11 met, 0 dropped;
-/// ellipsoid 11 met, 1 dropped; two-curvature 12 met, 0 dropped. The floors allow one run
-/// less, the drop bounds no more drops.
+/// ellipsoid 10 met, 0 dropped (11 and 1 before its world was in millimetres); two-curvature
+/// 12 met, 0 dropped. The floors allow one run less, the drop bounds no more drops.
 const CYLINDER: (usize, u64) = (10, 0);
-const ELLIPSOID: (usize, u64) = (10, 1);
+const ELLIPSOID: (usize, u64) = (9, 0);
 const TWO_CURVATURE: (usize, u64) = (11, 0);
 
 /// A quick campaign: few manipulation steps, so each run takes a fraction of a second.
