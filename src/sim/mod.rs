@@ -2,8 +2,10 @@
 //! and tactile pads that produce frames in the real DSACON layout.
 //!
 //! - Frames and units: rapier runs in the paper's world frame (x0 from f1 toward f2, z0 along
-//!   the stretched fingers), metres and f32 inside, `length_unit` 0.1; everything public is mm
-//!   and f64. The URDF palm frame maps to the world by the translation
+//!   the stretched fingers), f32 inside, in metres or millimetres depending on the object
+//!   (`units`: parry's contacts on the fingertip arc need millimetres for hulls and balls,
+//!   rapier's one-point line contacts need metres), `length_unit` 0.1 m; everything public is
+//!   mm and f64. The URDF palm frame maps to the world by the translation
 //!   [`WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
 //! - Hand ([`model`](HandModel)): `assets/sdh2.urdf` read by our own urdf-rs loader; a fixed
 //!   palm, one multibody per palm branch (f1 + f2 share one so that the base mimic is a rapier
