@@ -46,8 +46,8 @@ pub use config::{
 };
 pub use geometry::{
     FINGERTIP_ARC_STEP_DEG, MeshError, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM,
-    PROXIMAL_PAD_X_MM, TriMesh, ellipsoid_points_mm, fingertip_mesh, read_stl_vertices_mm,
-    two_curvature_points_mm, write_stl_m,
+    PROXIMAL_PAD_X_MM, TriMesh, fingertip_mesh, read_stl_vertices_mm, two_curvature_points_mm,
+    write_stl_m,
 };
 pub use hand::{LinkPose, SimError, SimHand, SolverContact, VisualShape, palm_to_world_mm};
 pub use model::{

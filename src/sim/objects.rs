@@ -100,6 +100,16 @@ mod tests {
         }
     }
 
+    /// The fingertip collision hull (the shipped mesh's vertices) in units `u`.
+    fn fingertip_hull(u: Units) -> SharedShape {
+        let pts: Vec<Vector> = fingertip_mesh()
+            .vertices_mm
+            .into_iter()
+            .map(|p| u.point(p))
+            .collect();
+        SharedShape::convex_hull(&pts).unwrap()
+    }
+
     /// The deepest contact rapier's narrow phase would report between the fingertip hull
     /// (at the identity) and `shape` at `pose_mm`, mm (negative = penetration).
     fn manifold_distance_mm(
@@ -119,10 +129,9 @@ mod tests {
                 &mut None,
             )
             .ok()?;
-        let unit_mm = f64::from(u.length(1.0));
         manifolds
             .iter()
-            .flat_map(|m| m.points.iter().map(|p| f64::from(p.dist) / unit_mm))
+            .flat_map(|m| m.points.iter().map(|p| u.length_mm(p.dist)))
             .reduce(f64::min)
     }
 
@@ -138,16 +147,13 @@ mod tests {
             semi_axes_mm,
             facet_deg: 3.0,
         };
-        let shapes = [(ellipsoid_points_mm(semi_axes_mm, 3.0), ellipsoid)];
-        for (vertices, object) in &shapes {
-            let wrong = wrong_arc_contacts(vertices, object);
-            assert!(
-                wrong.is_empty(),
-                "{object:?}: {} of 900 poses wrong: {:?}",
-                wrong.len(),
-                &wrong[..wrong.len().min(5)]
-            );
-        }
+        let wrong = wrong_arc_contacts(&ellipsoid_points_mm(semi_axes_mm, 3.0), &ellipsoid);
+        assert!(
+            wrong.is_empty(),
+            "{ellipsoid:?}: {} of 900 poses wrong: {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(5)]
+        );
     }
 
     /// Poses (arc step, rotation, gap) of `object` against the arc whose contact is not at
@@ -157,12 +163,7 @@ mod tests {
         object: &ObjectShape,
     ) -> Vec<(i32, f64, f64, Option<f64>)> {
         let u = Units::for_object(object);
-        let pts: Vec<Vector> = fingertip_mesh()
-            .vertices_mm
-            .into_iter()
-            .map(|p| u.point(p))
-            .collect();
-        let pad = SharedShape::convex_hull(&pts).unwrap();
+        let pad = fingertip_hull(u);
         let shape = object_shape(object, u).unwrap();
         let mut wrong = Vec::new();
         for k in 0..60 {
@@ -221,12 +222,7 @@ mod tests {
         for r in [5.0, 20.0] {
             let sphere = ObjectShape::Sphere { radius_mm: r };
             let u = Units::for_object(&sphere);
-            let pts: Vec<Vector> = fingertip_mesh()
-                .vertices_mm
-                .into_iter()
-                .map(|p| u.point(p))
-                .collect();
-            let pad = SharedShape::convex_hull(&pts).unwrap();
+            let pad = fingertip_hull(u);
             let ball = object_shape(&sphere, u).unwrap();
             for k in 0..40 {
                 let th = (k as f64 * 0.75).to_radians();

@@ -55,6 +55,11 @@ impl Units {
         (mm / self.mm_per_unit) as f32
     }
 
+    /// A length, units -> mm.
+    pub fn length_mm(self, length: f32) -> f64 {
+        f64::from(length) * self.mm_per_unit
+    }
+
     /// A point, mm -> units.
     pub fn point(self, p_mm: [f64; 3]) -> Vector {
         let p = p_mm.map(|x| x / self.mm_per_unit);
@@ -63,7 +68,7 @@ impl Units {
 
     /// A point or velocity, units -> mm (mm/s).
     pub fn mm(self, v: Vector) -> [f64; 3] {
-        [v.x, v.y, v.z].map(|x| f64::from(x) * self.mm_per_unit)
+        [v.x, v.y, v.z].map(|x| self.length_mm(x))
     }
 
     /// A vector measured in metres (m/s^2, N, N*s) -> units.

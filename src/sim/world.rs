@@ -567,9 +567,7 @@ impl World {
             .multibody_joints
             .get(sp.handle)
             .and_then(|(mb, id)| mb.link(id))
-            .map_or(0.0, |l| {
-                self.units.mm(Vector::new(-l.joint().coords()[0], 0.0, 0.0))[0]
-            })
+            .map_or(0.0, |l| -self.units.length_mm(l.joint().coords()[0]))
     }
 
     /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
