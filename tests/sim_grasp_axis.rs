@@ -77,22 +77,23 @@ fn the_cylinder_stays_level_and_the_pads_read_the_whole_contact_line() {
         watch.max_tilt_deg,
         r.len()
     );
-    // Static twist friction (mu N r = 0.7 * ~2.5 N * 3 mm, about 5 N mm per pad) holds gravity's
-    // torque about the pad normals (0.5 N on an arm of at most the pad's half width, 10.2 mm,
-    // shared by two pads): the cylinder stays level for the first ~90 steps. Measured 27 deg
-    // by the end of the run (not 72): once the contacts sit on the curved part of the pads
-    // their normals no longer point along the grasp axis, and the rotation about the pad's
-    // in-plane axis, which one solver point per pad does not resist, tips it. An open
-    // fidelity gap, bounded here so that the old creep cannot come back unnoticed.
+    // Static twist friction (mu N r = 0.7 * ~3.5 N * 3 mm, about 7 N mm per pad) holds
+    // gravity's torque about the pad normals. Once the contacts sit on the curved part of the
+    // pads, their normals no longer point along the grasp axis and gravity also tips the
+    // cylinder about the pad's length axis. A pad that is one hull resists that with a single
+    // solver point, which it cannot: the cylinder turned 27 deg over the run (38 deg with the
+    // axis drives). Cut into three strips (`PadOptions::strips`) each pad holds the line at
+    // three points across its width: measured 0.97 deg.
     assert!(
-        watch.max_tilt_deg < 35.0,
+        watch.max_tilt_deg < 5.0,
         "tilt {:.1} deg",
         watch.max_tilt_deg
     );
     // The pad image carries the solver's normal force less what falls where the collider has
     // no cell (the masked corners of rows 0-4, where the real fingertip narrows, and the pad
-    // beyond the sensing rows) and the thresholded quantisation: measured median 0.82, 5th percentile 0.72. The old skin
-    // window, centred on a solver point at a pad edge, read 0.58 of it.
+    // beyond the sensing rows) and the thresholded quantisation: measured median 0.95, 5th
+    // percentile 0.78 (one hull per pad: 0.82 and 0.72). The old skin window, centred on a
+    // solver point at a pad edge, read 0.58 of it.
     assert!((0.75..=1.05).contains(&median), "median ratio {median:.3}");
     assert!(lo >= 0.65, "5th percentile {lo:.3}");
 }

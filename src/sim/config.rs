@@ -226,6 +226,18 @@ pub struct PadOptions {
     pub thickness_mm: f64,
     /// Mass of the moving pad surface, g.
     pub mass_g: f64,
+    /// Strips the pad's collider is cut into across its width, each its own convex piece
+    /// (1 = one hull). rapier solves a contact line across one hull as one or two points,
+    /// often a single point that cannot resist the object tipping about the pad's length
+    /// axis (the cylinder used to turn 27-38 degrees over a run); with a contact manifold
+    /// per strip the line is held at points spread over the pad's width, like the
+    /// elastomer's distributed pressure. Default 3.
+    #[serde(default = "default_pad_strips")]
+    pub strips: usize,
+}
+
+fn default_pad_strips() -> usize {
+    PadOptions::SDH2.strips
 }
 
 impl PadOptions {
@@ -236,6 +248,7 @@ impl PadOptions {
         damping_n_s_per_m: 10.0,
         thickness_mm: 3.0,
         mass_g: 20.0,
+        strips: 3,
     };
 
     fn validate(&self) -> Result<(), SimConfigError> {
@@ -264,6 +277,13 @@ impl PadOptions {
             0.1,
             100.0,
             "must be finite and within 0.1..100 g",
+        )?;
+        check_range(
+            "physics.fingertip_pad.strips",
+            self.strips as f64,
+            1.0,
+            16.0,
+            "must be a whole number within 1..16",
         )
     }
 }
@@ -690,6 +710,27 @@ mod tests {
         let text = toml::to_string(&c).unwrap_or_else(|e| panic!("{e}"));
         let back: SimConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn pad_strips_are_a_whole_number_from_1_to_16_and_default_to_3() {
+        let mut c = SimConfig::default();
+        assert_eq!(c.physics.fingertip_pad.strips, 3);
+        for bad in [0, 17] {
+            c.physics.fingertip_pad.strips = bad;
+            let msg = c.validate().map_err(|e| e.to_string()).err();
+            assert!(
+                msg.as_deref()
+                    .is_some_and(|m| m.contains("physics.fingertip_pad.strips")),
+                "{bad}: {msg:?}"
+            );
+        }
+        // A pad table written before the field existed still loads, with the default.
+        let pad: PadOptions = toml::from_str(
+            "stiffness_n_per_mm = 3.0\ndamping_n_s_per_m = 10.0\nthickness_mm = 3.0\nmass_g = 20.0\n",
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(pad, PadOptions::SDH2);
     }
 
     #[test]

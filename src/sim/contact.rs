@@ -1,5 +1,5 @@
 //! Pad contacts read from rapier's solver manifolds, and the soft-finger twist friction that
-//! rapier's multibody contacts lack. Shared by the hand ([`super::world`]) and the pinch
+//! rapier's point contacts lack. Shared by the hand ([`super::world`]) and the pinch
 //! bench ([`super::pinch`]).
 
 use rapier3d::prelude::*;

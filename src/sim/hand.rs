@@ -10,7 +10,7 @@ use super::skin::{SkinSample, object_sdf_mm, skin_samples};
 /// for the patch; across the pad it looks at the whole width.
 const SKIN_SEARCH_MM: f64 = 10.0;
 use super::servo::Reference;
-use super::world::{BuildError, RawContact, World};
+use super::world::{BuildError, RawContact, World, motor_of};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
@@ -114,7 +114,8 @@ fn quat_xyzw(q: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
     [q.i, q.j, q.k, q.w]
 }
 
-/// The simulated SDH2: rapier multibody hand, object, tactile pads.
+/// The simulated SDH2: servo-driven kinematic fingers, spring-loaded pads, object, tactile
+/// pads, in rapier.
 ///
 /// Time: [`HandBackend::advance`] runs as many whole physics steps as fit in the requested
 /// time plus what earlier calls left over, so the physics clock never drifts from the
@@ -130,8 +131,6 @@ pub struct SimHand {
     limits: JointLimits,
     commanded: JointVector,
     servo: [Reference; NUM_AXES],
-    /// Integral action of each servo, as a target offset, rad.
-    integral_rad: [f64; NUM_AXES],
     steps: u64,
     owed_s: f64,
     released: bool,
@@ -164,7 +163,6 @@ impl SimHand {
             limits: JointLimits::sdh2(),
             commanded: q0,
             servo: Axis::ALL.map(|a| Reference::at(q0.get(a))),
-            integral_rad: [0.0; NUM_AXES],
             steps: 0,
             owed_s: 0.0,
             released: config.physics.object_release_force_n <= 0.0,
@@ -183,24 +181,20 @@ impl SimHand {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.config.physics.dt_s;
         for a in Axis::ALL {
-            // The servo as simulated: its torque limit already scaled by the current limit.
-            let m = self.world.actuators[a.index()].motor;
-            let r = &mut self.servo[a.index()];
-            r.step(
+            let m = motor_of(&self.config, a);
+            self.servo[a.index()].step(
                 self.commanded.get(a),
                 m.velocity_limit_deg_s.to_radians(),
                 m.acceleration_limit_deg_s2.to_radians(),
                 dt,
             );
-            let (pos, vel) = (r.pos_rad, r.vel_rad_s);
-            // PI position control: the integral removes the steady error (gravity, load),
-            // bounded so that it alone never asks for more than the current-limited torque.
-            let limit = m.max_torque_nm / m.stiffness_nm_per_rad;
-            let i = &mut self.integral_rad[a.index()];
-            let err = pos - self.world.joint_angle(a);
-            *i = (*i + m.integral_per_s * err * dt).clamp(-limit, limit);
-            self.world.set_motor_target(a, pos + *i, vel);
         }
+        self.world.drive(
+            &self.model,
+            &self.servo,
+            &self.contacts,
+            self.config.gravity_m_s2,
+        );
         if self.force_until_step.is_some_and(|end| self.steps >= end) {
             if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
                 b.reset_forces(true);
@@ -580,7 +574,6 @@ impl HandBackend for SimHand {
         self.commanded = self.limits.clamp(&q);
         for a in Axis::ALL {
             self.servo[a.index()] = Reference::at(self.commanded.get(a));
-            self.world.set_motor_target(a, self.commanded.get(a), 0.0);
         }
         Ok(())
     }

@@ -1,5 +1,5 @@
-//! The simulated SDH2 in rapier: URDF hand model, motor-driven multibody fingers, objects,
-//! and tactile pads that produce frames in the real DSACON layout.
+//! The simulated SDH2 in rapier: URDF hand model, servo-driven fingers, objects, and tactile
+//! pads that produce frames in the real DSACON layout.
 //!
 //! - Frames and units: rapier runs in the paper's world frame (x0 from f1 toward f2, z0 along
 //!   the stretched fingers), f32 inside, in metres or millimetres depending on the object
@@ -8,13 +8,16 @@
 //!   mm and f64. The URDF palm frame maps to the world by the translation
 //!   [`WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
 //! - Hand ([`model`](HandModel)): `assets/sdh2.urdf` read by our own urdf-rs loader; a fixed
-//!   palm, one multibody per palm branch (f1 + f2 share one so that the base mimic is a rapier
-//!   dof coupling), revolute joints with force-based position motors (stiffness, damping,
-//!   torque limit) whose targets are rate-limited to the velocity limits; joint limits from
-//!   the URDF. Fingertip collision hull = the paper's sensor surface (16 mm flat + 60 mm arc,
+//!   palm and kinematic finger links posed by forward kinematics (`chain`) from one axis
+//!   drive per SDH2 axis (`drive`: a geared joint with the diagonal of the mass matrix as
+//!   inertia, a PI position servo saturated at the current-limited torque, loaded by the
+//!   pads' contact forces and the links' weight; the base mimic is the kinematics'), the
+//!   servo reference rate-limited to the velocity limits; joint limits from the URDF. Each
+//!   fingertip's colliders ride on a dynamic pad body on a spring joint (the elastomer), so
+//!   rapier solves the pads and the object together. Fingertip collision hull = the paper's sensor surface (16 mm flat + 60 mm arc,
 //!   vertices every 0.5 deg, `assets/sdh2_fingertip.stl`). Sleeping off, contact recycling
 //!   off, Coulomb friction, plus soft-finger twist friction (`twist_friction_radius_mm`)
-//!   about each pad's contact normal, which rapier's multibody contacts lack. The thumb
+//!   about each pad's contact normal, which rapier's point contacts lack. The thumb
 //!   starts folded back (-90 deg), clear of the object.
 //! - Object: cylinder (exact), ellipsoid and two-curvature body (convex hulls, `facet_deg`),
 //!   sphere, box. It is a fixture until both opposed fingers press it with
@@ -24,11 +27,14 @@
 //!   penetration, see `skin`) or the B-spline kernel model, then noise, threshold, 12-bit.
 //!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
 //! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`../shared/bench/pinch.xml`)
-//!   rebuilt value for value with the hand's joint formulation and solver settings, timed by
+//!   rebuilt value for value (a rapier multibody, as MuJoCo's articulated fingers, with the
+//!   hand's solver settings), timed by
 //!   `sdh2 bench pinch`.
 
+mod chain;
 mod config;
 mod contact;
+mod drive;
 mod geometry;
 mod hand;
 mod model;

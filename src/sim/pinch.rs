@@ -1,7 +1,12 @@
 //! The physics speed anchor: two opposed SDH2 fingers pinching a cylinder, rebuilt value for
 //! value from the MuJoCo scene `../shared/bench/pinch.xml` (geometry, masses, inertias, servo
 //! gains and torque limits, friction, start pose, dt), simulated with the same rapier settings
-//! and the same joint formulation as the hand of [`SimHand`](super::SimHand).
+//! as the hand of [`SimHand`](super::SimHand). Unlike the hand (kinematic links posed by stiff
+//! axis drives, see `super::drive`), the pinch keeps MuJoCo's formulation: dynamic links on a
+//! reduced-coordinate multibody with force-based position motors. Its servos are soft
+//! (kp 3 N m/rad), so the fingers' compliance is the servo, and coupling such a drive to the
+//! contacts one step late (as the hand's drives are) lets the fingers oscillate and drop the
+//! object; rapier's multibody solves finger and contact together.
 //!
 //! Frames (pinch.xml): f1's base hinge at the origin, f2's at x = 66 mm turned 180 deg about
 //! z, z along the stretched fingers, hinge axes along y, so positive angles flex toward the
@@ -11,7 +16,6 @@
 
 use super::config::MotorOptions;
 use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
-use super::world::finger_joint;
 use rapier3d::prelude::*;
 
 /// Pad profile in the distal link's x-z plane (m), pinch.xml's 20 vertices per side: back
@@ -74,6 +78,75 @@ const TWIST_RADIUS_MM: f64 = 0.002 / FRICTION * 1000.0;
 /// Palm box: centre and half extents, m.
 const PALM_CENTRE_M: [f32; 3] = [0.033, 0.0, -0.027];
 const PALM_HALF_M: [f32; 3] = [0.06, 0.04, 0.01];
+
+/// A finger joint: revolute about `axis` (unit, in the joint frame) at the joint frame
+/// `frame1` of the parent body (the child's frame is the joint frame), limits in rad, no
+/// contacts between the two links, and optionally a force-based position servo (gains and
+/// torque limit of `motor`) with its first target, rad.
+fn finger_joint(
+    frame1: Pose,
+    axis: Vector,
+    limits_rad: [f64; 2],
+    motor: Option<(MotorOptions, f64)>,
+) -> GenericJoint {
+    let arc = Rotation::from_rotation_arc(Vector::X, axis);
+    let mut frame1 = frame1;
+    frame1.rotation = (frame1.rotation * arc).normalize();
+    let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+        .local_frame1(frame1)
+        .local_frame2(Pose::from_rotation(arc))
+        .limits(
+            JointAxis::AngX,
+            [limits_rad[0] as f32, limits_rad[1] as f32],
+        )
+        .contacts_enabled(false);
+    if let Some((m, target_rad)) = motor {
+        builder = builder
+            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+            .motor_position(
+                JointAxis::AngX,
+                target_rad as f32,
+                m.stiffness_nm_per_rad as f32,
+                m.damping_nm_s_per_rad as f32,
+            )
+            .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
+    }
+    builder.build()
+}
+
+/// Displace multibody joints from 0 to these angles (rad), then place the bodies of the
+/// multibodies rooted at `roots` by forward kinematics.
+fn place_joints(
+    pw: &mut PhysicsWorld,
+    joints: &[(MultibodyJointHandle, f64)],
+    roots: &[RigidBodyHandle],
+) {
+    let PhysicsWorld {
+        multibody_joints,
+        bodies,
+        ..
+    } = pw;
+    for &(handle, q) in joints {
+        if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
+            let mut disp = vec![0.0f32; mb.ndofs()];
+            if let Some(l) = mb.link(link_id)
+                && let Some(d) = disp.get_mut(l.assembly_id())
+            {
+                *d = q as f32;
+            }
+            mb.apply_displacements(&disp);
+        }
+    }
+    for root in roots {
+        let Some(id) = multibody_joints.rigid_body_link(*root).map(|l| l.multibody) else {
+            continue;
+        };
+        if let Some(mb) = multibody_joints.get_multibody_mut(id) {
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+        }
+    }
+}
 
 /// Solver settings of the pinch (the rest is the hand's, see [`super::world`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -216,11 +289,10 @@ impl Pinch {
             ];
             let mut handles = Vec::with_capacity(2);
             for (b1, b2, frame1, m, k) in joints {
-                let joint =
-                    finger_joint(frame1, Vector::Y, limits, Some((m, TARGET_Q_RAD[k])), 1.0);
+                let joint = finger_joint(frame1, Vector::Y, limits, Some((m, TARGET_Q_RAD[k])));
                 handles.push(pw.multibody_joints.insert(b1, b2, joint, true)?);
             }
-            super::world::place_joints(
+            place_joints(
                 &mut pw,
                 &[(handles[0], START_Q_RAD[0]), (handles[1], START_Q_RAD[1])],
                 &[root],

@@ -1,15 +1,18 @@
-//! The rapier world built from the [`HandModel`]: a fixed palm as multibody root, dynamic
-//! finger links on revolute multibody joints with force-based position motors, the base
-//! mimic as a dof coupling, and the object.
+//! The rapier world built from the [`HandModel`]: a fixed palm, kinematic finger links posed
+//! by the axis drives ([`super::drive`], [`super::chain`]), a dynamic pad body on a spring
+//! joint under each fingertip's colliders, and the object.
 //!
-//! rapier works in the paper's world frame in f32, in metres or millimetres depending on the
-//! object ([`Units`]); everything leaving this module is converted back to mm, N and f64.
+//! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
+//! leaving this module is converted back to mm / f64.
 
+use super::chain::{Kinematics, PAD_CENTRE_MM};
 use super::config::{MotorOptions, SimConfig};
 pub(crate) use super::contact::{PadCollider, RawContact};
 use super::contact::{TwistFriction, pad_contacts};
-use super::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
+use super::drive::{Drive, DriveParams, Load};
+use super::model::{HandModel, Primitive};
 use super::objects::insert_object;
+use super::servo::Reference;
 pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
@@ -27,7 +30,7 @@ const OBJECT_GROUP: Group = Group::GROUP_2;
 
 /// The servo of an axis as simulated: the configured one with its torque limit (given at
 /// 1 A) scaled by the motor current limit.
-fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
+pub(crate) fn motor_of(config: &SimConfig, axis: Axis) -> MotorOptions {
     let mut m = match axis {
         Axis::Base => config.physics.base_motor,
         Axis::F1Proximal | Axis::ThumbProximal | Axis::F2Proximal => config.physics.proximal_motor,
@@ -52,8 +55,8 @@ pub(crate) fn rpy_deg(rpy: [f64; 3]) -> UnitQuaternion<f64> {
 }
 
 /// The solver settings shared by the hand and the pinch bench: `dt`, substeps, `length_unit`
-/// 0.1 m (in a world of `units_per_m` length units per metre), no contact recycling (the
-/// tactile model needs fresh points), Coulomb friction, and the penetration left uncorrected.
+/// 0.1, no contact recycling (the tactile model needs fresh points), Coulomb friction, and
+/// the penetration left uncorrected.
 pub(crate) fn set_integration_parameters(
     ip: &mut IntegrationParameters,
     dt_s: f64,
@@ -64,83 +67,10 @@ pub(crate) fn set_integration_parameters(
     ip.dt = dt_s as f32;
     ip.num_solver_iterations = substeps;
     ip.length_unit = (LENGTH_UNIT_M * units_per_m) as f32;
-    // Unit-free (an error over the length unit).
     ip.contact_recycling = false;
     ip.friction_model = FrictionModel::Coulomb;
     ip.normalized_allowed_linear_error =
         (allowed_penetration_mm / 1000.0) as f32 / LENGTH_UNIT_M as f32;
-}
-
-/// A finger joint: revolute about `axis` (unit, in the joint frame) at the joint frame
-/// `frame1` of the parent body (the child's frame is the joint frame), limits in rad, no
-/// contacts between the two links, and optionally a force-based position servo (gains and
-/// torque limit of `motor`, N*m, in a world of `units_per_m` length units per metre) with
-/// its first target, rad.
-pub(crate) fn finger_joint(
-    frame1: Pose,
-    axis: Vector,
-    limits_rad: [f64; 2],
-    motor: Option<(MotorOptions, f64)>,
-    units_per_m: f64,
-) -> GenericJoint {
-    let arc = Rotation::from_rotation_arc(Vector::X, axis);
-    let mut frame1 = frame1;
-    frame1.rotation = (frame1.rotation * arc).normalize();
-    let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-        .local_frame1(frame1)
-        .local_frame2(Pose::from_rotation(arc))
-        .limits(
-            JointAxis::AngX,
-            [limits_rad[0] as f32, limits_rad[1] as f32],
-        )
-        .contacts_enabled(false);
-    if let Some((m, target_rad)) = motor {
-        let nm = units_per_m * units_per_m;
-        builder = builder
-            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-            .motor_position(
-                JointAxis::AngX,
-                target_rad as f32,
-                (m.stiffness_nm_per_rad * nm) as f32,
-                (m.damping_nm_s_per_rad * nm) as f32,
-            )
-            .motor_max_force(JointAxis::AngX, (m.max_torque_nm * nm) as f32);
-    }
-    builder.build()
-}
-
-/// Displace multibody joints from 0 to these angles (rad), then place the bodies of the
-/// multibodies rooted at `roots` by forward kinematics.
-pub(crate) fn place_joints(
-    pw: &mut PhysicsWorld,
-    joints: &[(MultibodyJointHandle, f64)],
-    roots: &[RigidBodyHandle],
-) {
-    let PhysicsWorld {
-        multibody_joints,
-        bodies,
-        ..
-    } = pw;
-    for &(handle, q) in joints {
-        if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
-            let mut disp = vec![0.0f32; mb.ndofs()];
-            if let Some(l) = mb.link(link_id)
-                && let Some(d) = disp.get_mut(l.assembly_id())
-            {
-                *d = q as f32;
-            }
-            mb.apply_displacements(&disp);
-        }
-    }
-    for root in roots {
-        let Some(id) = multibody_joints.rigid_body_link(*root).map(|l| l.multibody) else {
-            continue;
-        };
-        if let Some(mb) = multibody_joints.get_multibody_mut(id) {
-            mb.forward_kinematics(bodies, true);
-            mb.update_rigid_bodies(bodies, true);
-        }
-    }
 }
 
 /// The rapier shape of a model primitive, and the extra rotation it needs (rapier cylinders
@@ -169,6 +99,38 @@ fn shape_of(p: &Primitive, u: Units) -> Option<(SharedShape, UnitQuaternion<f64>
     })
 }
 
+/// A fingertip hull, extruded along y (every vertex at the least or the greatest y), as a
+/// compound of `n` strips of equal width across y: a contact line across the pad gets a
+/// contact manifold per strip (see [`PadOptions::strips`](super::config::PadOptions)).
+/// `None` if the hull is not such an extrusion or a strip's hull is degenerate.
+fn strip_hull(vertices_mm: &[[f64; 3]], n: usize, u: Units) -> Option<SharedShape> {
+    let (lo, hi) = vertices_mm
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v[1]), h.max(v[1]))
+        });
+    let at = |v: &[f64; 3], y: f64| (v[1] - y).abs() < 1e-6;
+    if hi - lo < 1e-3 || !vertices_mm.iter().all(|v| at(v, lo) || at(v, hi)) {
+        return None;
+    }
+    let profile: Vec<[f64; 2]> = vertices_mm
+        .iter()
+        .filter(|v| at(v, hi))
+        .map(|v| [v[0], v[2]])
+        .collect();
+    let mut parts = Vec::with_capacity(n);
+    for k in 0..n {
+        let y0 = lo + (hi - lo) * k as f64 / n as f64;
+        let y1 = lo + (hi - lo) * (k + 1) as f64 / n as f64;
+        let pts: Vec<Vector> = profile
+            .iter()
+            .flat_map(|p| [u.point([p[0], y0, p[1]]), u.point([p[0], y1, p[1]])])
+            .collect();
+        parts.push((Pose::IDENTITY, SharedShape::convex_hull(&pts)?));
+    }
+    Some(SharedShape::compound(parts))
+}
+
 /// Where one model link lives in rapier.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LinkBody {
@@ -178,36 +140,37 @@ pub(crate) struct LinkBody {
     pub body_from_link_mm: Isometry3<f64>,
 }
 
-/// One actuated or mimic joint in rapier.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Actuator {
-    pub handle: MultibodyJointHandle,
-    pub motor: MotorOptions,
-}
-
-/// The elastomer of a fingertip pad in rapier: a light body carrying the pad's colliders on
-/// a spring-loaded prismatic multibody joint along the link's +x (the pad's outward normal
-/// on its flat part). Its frame coincides with the link frame when uncompressed.
+/// The elastomer of a fingertip pad in rapier: a light dynamic body carrying the pad's
+/// colliders on a spring-loaded prismatic joint along the link's +x (the pad's outward
+/// normal on its flat part). Its frame coincides with the link frame when uncompressed.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PadSpring {
     pub body: RigidBodyHandle,
-    pub handle: MultibodyJointHandle,
 }
 
-/// The rapier side of the simulated hand.
+/// The rapier side of the simulated hand: a fixed palm, kinematic finger links posed from the
+/// axis drives ([`Drive`]), dynamic pad bodies on spring joints, and the object.
 pub(crate) struct World {
     pub pw: PhysicsWorld,
     pub links: Vec<LinkBody>,
     pub pads: Vec<PadCollider>,
     /// The spring of each entry of `pads` that sits on a fingertip (distal) link.
     pub pad_springs: Vec<Option<PadSpring>>,
-    pub actuators: [Actuator; NUM_AXES],
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
     /// The world's length unit.
     pub units: Units,
     /// The pads' static twist friction state.
     pub twist: TwistFriction,
+    /// The axis drives and their parameters.
+    drives: [Drive; NUM_AXES],
+    params: [DriveParams; NUM_AXES],
+    /// Solver substeps, reused for the drives.
+    substeps: usize,
+    /// The fingers' kinematics.
+    kin: Kinematics,
+    /// Normal stiffness of a sprung (fingertip) pad, N/m.
+    pad_stiffness_n_per_m: f64,
 }
 
 /// Why the world could not be built.
@@ -215,7 +178,7 @@ pub(crate) struct World {
 pub(crate) enum BuildError {
     /// A convex hull could not be built (degenerate point set).
     DegenerateShape(String),
-    /// rapier refused a multibody joint (not a tree).
+    /// The model's joints do not form a tree rooted at the palm.
     Joint(String),
 }
 
@@ -239,87 +202,43 @@ impl World {
         };
         pw.integration_parameters.contact_softness = stiff;
         pw.integration_parameters.static_contact_softness = stiff;
-        let g = config.gravity_m_s2;
-        pw.gravity = u.si(g);
+        pw.gravity = u.si(config.gravity_m_s2);
 
-        let world_from_palm = Isometry3::translation(
-            WORLD_FROM_PALM_MM[0],
-            WORLD_FROM_PALM_MM[1],
-            WORLD_FROM_PALM_MM[2],
-        );
+        let pad_opts = config.physics.fingertip_pad;
+        let q0 = config.initial_joints_deg.map(f64::to_radians);
+        let drives = q0.map(Drive::at);
+        let kin = Kinematics::new(model, &drives, pad_opts.mass_g / 1000.0)?;
+
+        // One body per link that a revolute joint moves (fixed-joint children share it).
         let palm = pw
             .bodies
-            .insert(RigidBodyBuilder::fixed().pose(u.pose(&world_from_palm)));
+            .insert(RigidBodyBuilder::fixed().pose(u.pose(&kin.world_from_link[0])));
         let mut links: Vec<Option<LinkBody>> = vec![None; model.links.len()];
         links[0] = Some(LinkBody {
             body: palm,
             body_from_link_mm: Isometry3::identity(),
         });
-        let mut mounts: Vec<Option<RigidBodyHandle>> = vec![None; model.joints.len()];
-        let mut joint_handles: Vec<Option<(MultibodyJointHandle, usize)>> =
-            vec![None; model.joints.len()];
-
-        for (ji, j) in model.joints.iter().enumerate() {
+        for j in &model.joints {
             let Some(parent) = links[j.parent] else {
                 return Err(BuildError::Joint(format!(
                     "joint `{}` has no parent body",
                     j.name
                 )));
             };
-            let parent_from_joint = parent.body_from_link_mm * j.parent_from_joint_mm;
-            let Some(axis) = j.axis else {
-                links[j.child] = Some(LinkBody {
+            links[j.child] = Some(if j.axis.is_some() {
+                let body = pw.bodies.insert(
+                    RigidBodyBuilder::kinematic_position_based()
+                        .pose(u.pose(&kin.world_from_link[j.child])),
+                );
+                LinkBody {
+                    body,
+                    body_from_link_mm: Isometry3::identity(),
+                }
+            } else {
+                LinkBody {
                     body: parent.body,
-                    body_from_link_mm: parent_from_joint,
-                });
-                continue;
-            };
-            let link = &model.links[j.child];
-            let mprops = MassProperties::new(
-                u.point(link.com_mm),
-                link.mass_kg as f32,
-                vector(link.inertia_kg_m2.map(|i| f64::from(u.inertia(i)))),
-            );
-            let body = pw.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .pose(u.pose(&(world_from_palm * parent_from_joint)))
-                    .additional_mass_properties(mprops)
-                    .can_sleep(false),
-            );
-            let a = Vector::new(axis.x as f32, axis.y as f32, axis.z as f32);
-            let motor = j
-                .sdh_axis
-                .filter(|_| j.mimic.is_none())
-                .map(|ax| (motor_of(config, ax), 0.0));
-            let joint = finger_joint(
-                u.pose(&parent_from_joint),
-                a,
-                j.limits_rad,
-                motor,
-                u.per_m(),
-            );
-            // Each branch leaving the palm gets its own fixed mount body, so that each is a
-            // separate (smaller, cheaper) multibody; a mimic joint shares its leader's mount
-            // (couplings only work inside one multibody).
-            let mut parent_body = parent.body;
-            if parent.body == palm {
-                parent_body = match j.mimic.and_then(|mm| mounts[mm.leader]) {
-                    Some(m) => m,
-                    None => pw
-                        .bodies
-                        .insert(RigidBodyBuilder::fixed().pose(u.pose(&world_from_palm))),
-                };
-                mounts[ji] = Some(parent_body);
-            }
-            let handle = pw
-                .multibody_joints
-                .insert(parent_body, body, joint, true)
-                .ok_or_else(|| BuildError::Joint(format!("rapier refused joint `{}`", j.name)))?;
-            let link_id = pw.multibody_joints.get(handle).map_or(0, |(_, id)| id);
-            joint_handles[ji] = Some((handle, link_id));
-            links[j.child] = Some(LinkBody {
-                body,
-                body_from_link_mm: Isometry3::identity(),
+                    body_from_link_mm: parent.body_from_link_mm * j.parent_from_joint_mm,
+                }
             });
         }
         let links: Vec<LinkBody> = links
@@ -334,7 +253,6 @@ impl World {
 
         // The fingertip pads' elastomer: each distal link with a matrix gets a spring-loaded
         // pad body that carries the link's colliders.
-        let pad_opts = config.physics.fingertip_pad;
         let mut springs: Vec<Option<PadSpring>> = vec![None; model.links.len()];
         for (li, link) in model.links.iter().enumerate() {
             let is_fingertip = link.matrix.is_some_and(|m| m % 2 == 1);
@@ -342,27 +260,26 @@ impl World {
                 continue;
             }
             let lb = links[li];
-            let Some(link_pose) = pw.bodies.get(lb.body).map(|b| *b.position()) else {
-                continue;
-            };
             let mass_kg = pad_opts.mass_g / 1000.0;
-            // A thin plate on the pad face (x ~ 14.8 mm, z ~ 35 mm in the link frame).
             let plate = MassProperties::new(
-                u.point([14.8, 0.0, 35.0]),
+                u.point(PAD_CENTRE_MM),
                 mass_kg as f32,
                 Vector::splat(u.inertia(mass_kg * 4e-4)),
             );
             let body = pw.bodies.insert(
                 RigidBodyBuilder::dynamic()
-                    .pose(link_pose * u.pose(&lb.body_from_link_mm))
+                    .pose(u.pose(&kin.world_from_link[li]))
                     .additional_mass_properties(plate)
+                    .gravity_scale(0.0)
                     .can_sleep(false),
             );
-            // N/m and N*s/m are kg/s^2 and kg/s: the same numbers in any length unit.
             let k = pad_opts.stiffness_n_per_mm * 1000.0;
+            // The rail's anchor in the middle of the pad face, where the loads act.
+            let centre =
+                Isometry3::translation(PAD_CENTRE_MM[0], PAD_CENTRE_MM[1], PAD_CENTRE_MM[2]);
             let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                .local_frame1(u.pose(&lb.body_from_link_mm))
-                .local_frame2(Pose::IDENTITY)
+                .local_frame1(u.pose(&(lb.body_from_link_mm * centre)))
+                .local_frame2(u.pose(&centre))
                 .limits(JointAxis::LinX, [-u.length(pad_opts.thickness_mm), 0.0])
                 .contacts_enabled(false)
                 .motor_model(JointAxis::LinX, MotorModel::ForceBased)
@@ -374,13 +291,8 @@ impl World {
                 )
                 .motor_max_force(JointAxis::LinX, u.si([1e4, 0.0, 0.0]).x)
                 .build();
-            let handle = pw
-                .multibody_joints
-                .insert(lb.body, body, joint, true)
-                .ok_or_else(|| {
-                    BuildError::Joint(format!("rapier refused the pad of `{}`", link.name))
-                })?;
-            springs[li] = Some(PadSpring { body, handle });
+            pw.impulse_joints.insert(lb.body, body, joint, true);
+            springs[li] = Some(PadSpring { body });
         }
 
         // Colliders of the hand: only against the object.
@@ -397,9 +309,23 @@ impl World {
                 };
             }
             for s in &link.collisions {
-                let (shape, fix) = shape_of(&s.primitive, u).ok_or_else(|| {
-                    BuildError::DegenerateShape(format!("collision shape of `{}`", link.name))
-                })?;
+                let strips = config.physics.fingertip_pad.strips;
+                let sliced = match (&s.primitive, link.matrix) {
+                    (Primitive::ConvexMesh { vertices_mm, .. }, Some(_)) if strips > 1 => {
+                        strip_hull(vertices_mm, strips, u)
+                            .map(|sh| (sh, UnitQuaternion::identity()))
+                    }
+                    _ => None,
+                };
+                let (shape, fix) =
+                    sliced
+                        .or_else(|| shape_of(&s.primitive, u))
+                        .ok_or_else(|| {
+                            BuildError::DegenerateShape(format!(
+                                "collision shape of `{}`",
+                                link.name
+                            ))
+                        })?;
                 let mut pose = lb.body_from_link_mm * s.link_from_shape_mm;
                 pose.rotation *= fix;
                 let c = ColliderBuilder::new(shape)
@@ -419,52 +345,18 @@ impl World {
             }
         }
 
-        // Coupling and initial configuration.
-        let mut actuators = Vec::with_capacity(NUM_AXES);
-        for a in Axis::ALL {
-            let (handle, _) = joint_handles[model.axis_joints[a.index()]].ok_or_else(|| {
-                BuildError::Joint(format!("axis {} has no rapier joint", a.index()))
-            })?;
-            actuators.push(Actuator {
-                handle,
-                motor: motor_of(config, a),
-            });
-        }
-        let actuators: [Actuator; NUM_AXES] = actuators
-            .try_into()
-            .map_err(|_| BuildError::Joint("wrong number of actuators".to_owned()))?;
-        let q0 = config.initial_joints_deg.map(f64::to_radians);
-        for (ji, j) in model.joints.iter().enumerate() {
-            let (Some(mm), Some((_, link_id))) = (j.mimic, joint_handles[ji]) else {
-                continue;
-            };
-            let (lh, llink) = joint_handles[mm.leader].ok_or_else(|| {
-                BuildError::Joint(format!("mimic leader of `{}` missing", j.name))
-            })?;
-            let tree_of = |link: usize| {
-                pw.multibody_joints
-                    .rigid_body_link(links[link].body)
-                    .map(|l| l.multibody)
-            };
-            let same = tree_of(j.child).is_some()
-                && tree_of(j.child) == tree_of(model.joints[mm.leader].child);
-            let Some((mb, _)) = pw.multibody_joints.get_mut(lh).filter(|_| same) else {
-                return Err(BuildError::Joint(format!(
-                    "`{}` and its mimic leader are not in one multibody",
-                    j.name
-                )));
-            };
-            mb.add_dof_coupling(MultibodyDofCoupling {
-                link1: llink,
-                dof1: 0,
-                axis1: 3,
-                link2: link_id,
-                dof2: 0,
-                axis2: 3,
-                coeff: mm.multiplier as f32,
-                offset: mm.offset_rad as f32,
-            });
-        }
+        let params = Axis::ALL.map(|a| {
+            let m = motor_of(config, a);
+            let j = &model.joints[model.axis_joints[a.index()]];
+            DriveParams {
+                inertia_kg_m2: kin.axis_inertia_kg_m2[a.index()],
+                stiffness_nm_per_rad: m.stiffness_nm_per_rad,
+                damping_nm_s_per_rad: m.damping_nm_s_per_rad,
+                max_torque_nm: m.max_torque_nm,
+                integral_per_s: m.integral_per_s,
+                limits_rad: j.limits_rad,
+            }
+        });
         let object_body = insert_object(&mut pw, config, u, OBJECT_GROUP, HAND_GROUP)?;
         let object_collider = pw
             .colliders
@@ -472,102 +364,81 @@ impl World {
             .find(|(_, c)| c.parent() == Some(object_body))
             .map(|(h, _)| h)
             .ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
-        let mut world = World {
+        Ok(World {
             pw,
             links,
             pads,
             pad_springs,
-            actuators,
             object_body,
             object_collider,
             units: u,
             twist: TwistFriction::new(u.per_m()),
-        };
-        // Initial joint angles: displace each joint from 0, then place the bodies.
-        let PhysicsWorld {
-            multibody_joints,
-            bodies,
-            ..
-        } = &mut world.pw;
-        for (ji, j) in model.joints.iter().enumerate() {
-            let Some((handle, _)) = joint_handles[ji] else {
-                continue;
-            };
-            let q = match (j.mimic, j.sdh_axis) {
-                (Some(mm), _) => {
-                    let leader = model.joints[mm.leader]
-                        .sdh_axis
-                        .map_or(0.0, |a| q0[a.index()]);
-                    mm.multiplier * leader + mm.offset_rad
-                }
-                (None, Some(a)) => q0[a.index()],
-                (None, None) => 0.0,
-            };
-            if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
-                let mut disp = vec![0.0f32; mb.ndofs()];
-                if let Some(l) = mb.link(link_id)
-                    && let Some(d) = disp.get_mut(l.assembly_id())
-                {
-                    *d = q as f32;
-                }
-                mb.apply_displacements(&disp);
-            }
-        }
-        for mount in mounts.iter().flatten() {
-            let Some(id) = multibody_joints
-                .rigid_body_link(*mount)
-                .map(|l| l.multibody)
-            else {
-                continue;
-            };
-            if let Some(mb) = multibody_joints.get_multibody_mut(id) {
-                mb.forward_kinematics(bodies, true);
-                mb.update_rigid_bodies(bodies, true);
-            }
-        }
-        for a in Axis::ALL {
-            world.set_motor_target(a, q0[a.index()], 0.0);
-        }
-        Ok(world)
+            drives,
+            params,
+            substeps: config.physics.substeps.max(1),
+            kin,
+            pad_stiffness_n_per_m: config.physics.fingertip_pad.stiffness_n_per_mm * 1000.0,
+        })
     }
 
     /// Measured angle of an axis, rad.
     pub fn joint_angle(&self, axis: Axis) -> f64 {
-        let h = self.actuators[axis.index()].handle;
-        self.pw
-            .multibody_joints
-            .get(h)
-            .and_then(|(mb, id)| mb.link(id))
-            .map_or(0.0, |l| f64::from(l.joint().coords()[3]))
+        self.drives[axis.index()].q_rad
     }
 
-    /// Set the servo reference of an axis: angle, rad, and velocity, rad/s (the motor gains
-    /// stay as configured).
-    pub fn set_motor_target(&mut self, axis: Axis, target_rad: f64, velocity_rad_s: f64) {
-        let act = self.actuators[axis.index()];
-        if let Some((mb, id)) = self.pw.multibody_joints.get_mut(act.handle)
-            && let Some(l) = mb.link_mut(id)
-        {
-            l.joint.data.set_motor(
-                JointAxis::AngX,
-                target_rad as f32,
-                velocity_rad_s as f32,
-                self.units.torque(act.motor.stiffness_nm_per_rad),
-                self.units.torque(act.motor.damping_nm_s_per_rad),
-            );
+    /// Advance the axis drives by one physics step toward their references under the last
+    /// step's contact forces and the links' weight, and pose the finger links for the next
+    /// rapier step.
+    pub fn drive(
+        &mut self,
+        model: &HandModel,
+        references: &[Reference; NUM_AXES],
+        contacts: &[RawContact],
+        gravity_m_s2: [f64; 3],
+    ) {
+        let load = self
+            .kin
+            .axis_loads_nm(model, &self.pads, contacts, gravity_m_s2, self.units);
+        let springs = &self.pad_springs;
+        let stiffness = self.kin.axis_contact_stiffness(
+            &self.pads,
+            contacts,
+            self.pad_stiffness_n_per_m,
+            |pad| springs.get(pad).is_some_and(Option::is_some),
+            self.units,
+        );
+        let h = f64::from(self.pw.integration_parameters.dt) / self.substeps as f64;
+        for a in 0..NUM_AXES {
+            let load = Load {
+                torque_nm: load[a],
+                stiffness_nm_per_rad: stiffness[a],
+                at_rad: self.drives[a].q_rad,
+            };
+            for _ in 0..self.substeps {
+                self.drives[a].step(&self.params[a], references[a], load, h);
+            }
+        }
+        self.kin.update(model, &self.drives);
+        for j in model.joints.iter().filter(|j| j.axis.is_some()) {
+            if let Some(b) = self.pw.bodies.get_mut(self.links[j.child].body) {
+                b.set_next_kinematic_position(self.units.pose(&self.kin.world_from_link[j.child]));
+            }
         }
     }
 
     /// Compression of pad `pad` (an index into `pads`), mm: 0 for a rigid pad.
     pub fn pad_compression_mm(&self, pad: usize) -> f64 {
-        let Some(Some(sp)) = self.pad_springs.get(pad) else {
+        let (Some(Some(sp)), Some(pc)) = (self.pad_springs.get(pad), self.pads.get(pad)) else {
             return 0.0;
         };
-        self.pw
-            .multibody_joints
-            .get(sp.handle)
-            .and_then(|(mb, id)| mb.link(id))
-            .map_or(0.0, |l| -self.units.length_mm(l.joint().coords()[0]))
+        let (Some(link), Some(body)) = (self.link_pose_mm(pc.link), self.pw.bodies.get(sp.body))
+        else {
+            return 0.0;
+        };
+        // Measured at the middle of the pad face (the rail's anchor).
+        let centre = nalgebra::Point3::from(PAD_CENTRE_MM);
+        let pad = self.units.iso_mm(body.position()) * centre;
+        -(link.inverse_transform_point(&pad) - centre).x
     }
 
     /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
@@ -613,5 +484,61 @@ impl World {
         let lb = self.links.get(link)?;
         let body = self.pw.bodies.get(lb.body)?;
         Some(self.units.iso_mm(body.position()) * lb.body_from_link_mm)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::geometry::fingertip_mesh;
+
+    #[test]
+    fn fingertip_strips_tile_the_hull_across_its_width() {
+        let u = Units::MILLIMETRES;
+        let v = fingertip_mesh().vertices_mm;
+        let pts: Vec<Vector> = v.iter().map(|p| u.point(*p)).collect();
+        let whole = SharedShape::convex_hull(&pts).unwrap_or_else(|| unreachable!());
+        let strips = strip_hull(&v, 3, u).unwrap_or_else(|| panic!("the fingertip is extruded"));
+        let parts = strips
+            .as_compound()
+            .unwrap_or_else(|| panic!("a compound"))
+            .shapes();
+        assert_eq!(parts.len(), 3);
+        let volume = |s: &SharedShape| s.mass_properties(1.0).mass();
+        let sum: f32 = parts.iter().map(|(_, s)| volume(s)).sum();
+        assert!(
+            (sum / volume(&whole) - 1.0).abs() < 1e-4,
+            "{sum} vs {}",
+            volume(&whole)
+        );
+        let w = whole.compute_local_aabb();
+        let width = w.maxs.y - w.mins.y;
+        for (k, (pose, s)) in parts.iter().enumerate() {
+            assert_eq!(*pose, Pose::IDENTITY);
+            let a = s.compute_local_aabb();
+            // The profile's full extent, a third of the width each, side by side.
+            assert!((a.mins.x - w.mins.x).abs() < 1e-4 && (a.maxs.x - w.maxs.x).abs() < 1e-4);
+            assert!((a.mins.z - w.mins.z).abs() < 1e-4 && (a.maxs.z - w.maxs.z).abs() < 1e-4);
+            let y0 = w.mins.y + width * k as f32 / 3.0;
+            assert!(
+                (a.mins.y - y0).abs() < 1e-4,
+                "strip {k} starts at {}",
+                a.mins.y
+            );
+            assert!((a.maxs.y - a.mins.y - width / 3.0).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn only_an_extruded_hull_is_cut_into_strips() {
+        let tetrahedron = [
+            [0.0, 0.0, 0.0],
+            [10.0, 0.0, 0.0],
+            [0.0, 10.0, 0.0],
+            [0.0, 5.0, 10.0],
+        ];
+        assert!(strip_hull(&tetrahedron, 3, Units::MILLIMETRES).is_none());
+        let flat = [[0.0, 1.0, 0.0], [10.0, 1.0, 0.0], [0.0, 1.0, 10.0]];
+        assert!(strip_hull(&flat, 3, Units::MILLIMETRES).is_none());
     }
 }
