@@ -21,11 +21,12 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
 }
 
 /// Among the first 12 runs of each shipped object campaign (docs/campaigns/<name>/runs.csv,
-/// the rows are deterministic) the full campaigns measured: cylinder 11 met, 0 dropped;
-/// ellipsoid 10 met, 0 dropped (11 and 1 before its world was in millimetres); two-curvature
-/// 12 met, 0 dropped. The floors allow one run less, the drop bounds no more drops.
-const CYLINDER: (usize, u64) = (10, 0);
-const ELLIPSOID: (usize, u64) = (9, 0);
+/// the rows are deterministic) the full campaigns measured 12 met and 0 dropped for the
+/// cylinder, the ellipsoid and the two-curvature body (before the axis drives, pad strips
+/// and the 3-5 N band: 11, 10 and 12 met). The floors allow one run less, the drop bounds no
+/// more drops.
+const CYLINDER: (usize, u64) = (11, 0);
+const ELLIPSOID: (usize, u64) = (11, 0);
 const TWO_CURVATURE: (usize, u64) = (11, 0);
 
 /// A quick campaign: few manipulation steps, so each run takes a fraction of a second.
