@@ -9,6 +9,11 @@ use super::world::{BuildError, Units};
 use crate::hand::NUM_AXES;
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
+/// A rapier (f32) vector as f64, same unit.
+fn f64_vector(v: rapier3d::prelude::Vector) -> Vector3<f64> {
+    Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
+}
+
 /// Where a pad's mass sits on its fingertip link, mm (the middle of the pad face).
 pub(crate) const PAD_CENTRE_MM: [f64; 3] = [14.8, 0.0, 35.0];
 
@@ -119,7 +124,8 @@ impl Kinematics {
             let inertia = rot.matrix()
                 * nalgebra::Matrix3::from_diagonal(&Vector3::from(link.inertia_kg_m2))
                 * rot.matrix().transpose();
-            let pad = (link.matrix.is_some_and(|m| m % 2 == 1) && !link.collisions.is_empty())
+            let pad = link
+                .has_fingertip_pad()
                 .then(|| pose * Point3::from(PAD_CENTRE_MM));
             for &ji in &self.chain[li] {
                 let (Some((axis, mult, _)), (o, a)) = (self.driven_by[ji], self.joint_frames[ji])
@@ -178,7 +184,7 @@ impl Kinematics {
                 pose * Point3::from(link.com_mm),
                 g * link.mass_kg,
             );
-            if link.matrix.is_some_and(|m| m % 2 == 1) && !link.collisions.is_empty() {
+            if link.has_fingertip_pad() {
                 let p = pose * Point3::from(PAD_CENTRE_MM);
                 self.add_force(&mut loads, li, p, g * self.pad_mass_kg);
             }
@@ -187,23 +193,16 @@ impl Kinematics {
             let Some(pad) = pads.get(c.pad) else {
                 continue;
             };
-            let n = Vector3::new(
-                f64::from(c.normal.x),
-                f64::from(c.normal.y),
-                f64::from(c.normal.z),
-            );
             self.add_force(
                 &mut loads,
                 pad.link,
                 Point3::from(units.mm(c.point)),
-                -n * c.force_n,
+                -f64_vector(c.normal) * c.force_n,
             );
         }
         loads
     }
-}
 
-impl Kinematics {
     /// How fast each axis's contact load grows as the axis moves into the contacts, N*m/rad:
     /// each sprung pad in contact (`sprung(pad)`) adds `k_n_per_m` times the square of its
     /// lever about the axis (the force-weighted contact point, along the mean normal). Rigid
@@ -222,11 +221,7 @@ impl Kinematics {
             for c in contacts.iter().filter(|c| c.pad == pi && c.force_n > 0.0) {
                 f += c.force_n;
                 p += Vector3::from(units.mm(c.point)) * c.force_n;
-                n += Vector3::new(
-                    f64::from(c.normal.x),
-                    f64::from(c.normal.y),
-                    f64::from(c.normal.z),
-                ) * c.force_n;
+                n += f64_vector(c.normal) * c.force_n;
             }
             let Some(n) = Unit::try_new(n, 1e-12) else {
                 continue;

@@ -147,6 +147,15 @@ pub struct LinkModel {
     pub matrix: Option<usize>,
 }
 
+impl LinkModel {
+    /// Whether this link is a fingertip (distal) with a pad to collide: the one that rides on
+    /// a spring in the simulator (odd matrices are the distal ones, matrix = 2 * finger +
+    /// part).
+    pub(crate) fn has_fingertip_pad(&self) -> bool {
+        self.matrix.is_some_and(|m| m % 2 == 1) && !self.collisions.is_empty()
+    }
+}
+
 /// The coupling of a mimic joint to its leader: q = multiplier * q_leader + offset.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MimicModel {

@@ -255,8 +255,7 @@ impl World {
         // pad body that carries the link's colliders.
         let mut springs: Vec<Option<PadSpring>> = vec![None; model.links.len()];
         for (li, link) in model.links.iter().enumerate() {
-            let is_fingertip = link.matrix.is_some_and(|m| m % 2 == 1);
-            if !is_fingertip || link.collisions.is_empty() {
+            if !link.has_fingertip_pad() {
                 continue;
             }
             let lb = links[li];
@@ -309,10 +308,12 @@ impl World {
                 };
             }
             for s in &link.collisions {
-                let strips = config.physics.fingertip_pad.strips;
-                let sliced = match (&s.primitive, link.matrix) {
-                    (Primitive::ConvexMesh { vertices_mm, .. }, Some(_)) if strips > 1 => {
-                        strip_hull(vertices_mm, strips, u)
+                // The fingertip pads' colliders in strips (they ride on the pad springs).
+                let sliced = match &s.primitive {
+                    Primitive::ConvexMesh { vertices_mm, .. }
+                        if springs[li].is_some() && pad_opts.strips > 1 =>
+                    {
+                        strip_hull(vertices_mm, pad_opts.strips, u)
                             .map(|sh| (sh, UnitQuaternion::identity()))
                     }
                     _ => None,
@@ -377,7 +378,7 @@ impl World {
             params,
             substeps: config.physics.substeps.max(1),
             kin,
-            pad_stiffness_n_per_m: config.physics.fingertip_pad.stiffness_n_per_mm * 1000.0,
+            pad_stiffness_n_per_m: pad_opts.stiffness_n_per_mm * 1000.0,
         })
     }
 
