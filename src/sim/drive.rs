@@ -84,7 +84,10 @@ impl Drive {
     /// The controller's linear part is integrated implicitly (backward Euler on the
     /// velocity, the position from the new velocity), so stiff gains are stable at any step;
     /// when the torque it asks for exceeds the limit the motor gives exactly the limit and
-    /// the joint accelerates under that and the load. At a joint limit the joint stops.
+    /// the joint accelerates under that, the load and its damping (`-d v`, the back-EMF and
+    /// gear drag that stay when the current saturates; without it a saturated axis is an
+    /// undamped mass on the pads' springs, and two fingers squeezing at their limits shuttle
+    /// the object about). At a joint limit the joint stops.
     pub fn step(&mut self, p: &DriveParams, reference: Reference, load: Load, dt_s: f64) {
         let (k, d, j, h) = (
             p.stiffness_nm_per_rad,
@@ -107,8 +110,9 @@ impl Drive {
         let torque = k * (target - self.q_rad - h * v) + d * (reference.vel_rad_s - v);
         let (v, torque) = if torque.abs() > p.max_torque_nm {
             let t = torque.clamp(-p.max_torque_nm, p.max_torque_nm);
+            // Saturated: j (v' - v) = h (t - d v' + ext - ks h v').
             (
-                (j * self.qd_rad_s + h * (t + external_nm)) / (j + h * h * ks),
+                (j * self.qd_rad_s + h * (t + external_nm)) / (j + h * d + h * h * ks),
                 t,
             )
         } else {
@@ -188,7 +192,12 @@ mod tests {
         let mut d = Drive::at(0.0);
         run(&mut d, &p, 0.0, -1.2, 0.2);
         assert!(d.torque_nm == p.max_torque_nm, "torque {}", d.torque_nm);
-        // Driven back to its joint limit, the motor still pushing with its limit.
+        // Driven back at the speed where the damping takes the 0.15 N*m excess:
+        // (1.05 - 1.2) / 0.8 = -0.1875 rad/s (time constant j / d = 1.25 ms).
+        assert!((d.qd_rad_s + 0.1875).abs() < 1e-6, "speed {}", d.qd_rad_s);
+        // And on to its joint limit, the motor still pushing with its limit.
+        run(&mut d, &p, 0.0, -1.2, 10.0);
+        assert!(d.torque_nm == p.max_torque_nm, "torque {}", d.torque_nm);
         assert_eq!(d.q_rad, p.limits_rad[0]);
     }
 
@@ -265,5 +274,30 @@ mod tests {
         // bounces off the wall (why the world passes the pads' stiffness with the load).
         let (lo, hi) = press_wall(false);
         assert!(hi - lo > 10.0 * rest, "{lo}..{hi}");
+    }
+
+    /// A joint pushing at its current limit into a soft spring (a pad seen through the lever,
+    /// 30 N*m/rad, its torque read afresh every step), released 0.02 rad from where the
+    /// spring balances the limit: the swing rings down. When the limit also cut the damping,
+    /// the axis was an undamped mass on the spring and kept swinging at full amplitude (two
+    /// saturated fingers then shuttled a held object about).
+    #[test]
+    fn a_saturated_axis_keeps_its_damping() {
+        let p = proximal();
+        let spring = 30.0;
+        let rest = p.max_torque_nm / spring;
+        let mut d = Drive::at(rest + 0.02);
+        let r = Reference::at(1.0);
+        let dt = 0.0005;
+        let mut swing: f64 = 0.0;
+        for i in 0..2000 {
+            d.step(&p, r, Load::constant(-spring * d.q_rad), dt);
+            assert_eq!(d.torque_nm, p.max_torque_nm, "left the limit at step {i}");
+            if i >= 1000 {
+                swing = swing.max((d.q_rad - rest).abs());
+            }
+        }
+        // Damping ratio d / (2 sqrt(spring j)) = 2.3: gone within the first 0.5 s.
+        assert!(swing < 1e-6, "still swinging {swing} rad after 0.5 s");
     }
 }
