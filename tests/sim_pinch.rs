@@ -12,16 +12,17 @@ fn scene(options: PinchOptions) -> Pinch {
 
 #[test]
 fn the_pinch_holds_the_cylinder_with_mujocos_pad_forces() {
-    for substeps in [4] {
+    for (substeps, pgs_iterations) in [(1, 2), (8, 1)] {
         let mut p = scene(PinchOptions {
             dt_s: 0.001,
             substeps,
+            pgs_iterations,
         });
         p.step(1000);
         let settled = p.state();
         p.step(5000);
         let end = p.state();
-        eprintln!("substeps {substeps}: settled {settled:?}, after 5 s {end:?}");
+        eprintln!("substeps {substeps} x {pgs_iterations}: settled {settled:?}, after 5 s {end:?}");
         assert!(pinch_holds(settled.object_z_mm, &end), "{end:?}");
         // The object has not fallen from its start (111.7 mm) while settling.
         assert!((settled.object_z_mm - 111.716).abs() < 2.0, "{settled:?}");
@@ -45,7 +46,14 @@ fn the_hold_rule_fails_a_sunk_object_and_bad_options_are_refused() {
     assert!(
         Pinch::new(PinchOptions {
             dt_s: 0.5,
-            substeps: 1
+            ..PinchOptions::default()
+        })
+        .is_none()
+    );
+    assert!(
+        Pinch::new(PinchOptions {
+            pgs_iterations: 0,
+            ..PinchOptions::default()
         })
         .is_none()
     );
@@ -86,6 +94,7 @@ fn bench_pinch_refuses_bad_flags_with_status_2() {
         &["--dt-ms", "nan"],
         &["--steps", "0"],
         &["--substeps", "100"],
+        &["--pgs-iterations", "0"],
         &["--repeats", "-1"],
         &["--frobnicate"],
     ] {

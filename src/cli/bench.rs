@@ -3,7 +3,8 @@
 //! `sdh2 bench pinch` times the two-finger pinch of `../shared/bench/pinch.xml` rebuilt in
 //! rapier ([`crate::sim::Pinch`]) the way `mujoco_bench.py` times MuJoCo: settle, then
 //! `--repeats` timed runs of `--steps` steps on one thread, median steps/s, and the same hold
-//! check. Exit status 0 when the object was held, 1 when not.
+//! check, after every timed run. Exit status 0 when the object was held throughout, 1 when
+//! not.
 //!
 //! `sdh2 bench scenario FILE` runs a scenario on the simulator `--repeats` times (no
 //! recording, no progress bar, tactile frames at the scenario's rate) and reports the median
@@ -52,8 +53,11 @@ pub struct PinchArgs {
     #[arg(long, default_value = "1", value_parser = dt_ms)]
     pub dt_ms: f64,
     /// Solver substeps per step.
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=64))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=64))]
     pub substeps: u64,
+    /// Gauss-Seidel sweeps per substep.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=64))]
+    pub pgs_iterations: u64,
     /// Steps per timed run.
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub steps: u64,
@@ -98,6 +102,7 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
     let options = PinchOptions {
         dt_s: args.dt_ms / 1000.0,
         substeps: args.substeps as usize,
+        pgs_iterations: args.pgs_iterations as usize,
     };
     let Some(mut scene) = Pinch::new(options) else {
         unreachable!("the flag parsers keep dt and substeps in range")
@@ -105,13 +110,15 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
     scene.step((args.settle_s / options.dt_s).round() as u64);
     let settled = scene.state();
     let mut rates = Vec::with_capacity(args.repeats as usize);
+    // Held for the whole run: checked after every timed run, not only at the end.
+    let mut held = true;
     for _ in 0..args.repeats {
         let t0 = Instant::now();
         scene.step(args.steps);
         rates.push(args.steps as f64 / t0.elapsed().as_secs_f64());
+        held &= pinch_holds(settled.object_z_mm, &scene.state());
     }
     let end = scene.state();
-    let held = pinch_holds(settled.object_z_mm, &end);
     let (lo, hi) = rates
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(l, h), &r| (l.min(r), h.max(r)));
@@ -122,6 +129,7 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
         "version": "0.36",
         "dt": options.dt_s,
         "substeps": options.substeps,
+        "pgs_iterations": options.pgs_iterations,
         "steps_per_s": round(sps, 1),
         "steps_per_s_min": round(lo, 1),
         "steps_per_s_max": round(hi, 1),

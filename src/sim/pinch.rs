@@ -153,16 +153,24 @@ fn place_joints(
 pub struct PinchOptions {
     /// Physics step, s (pinch.xml: 0.001).
     pub dt_s: f64,
-    /// Solver substeps per step. 4 is the fewest with which the pinch comes to rest (with
-    /// 1 or 2 the pad forces still swap between the pads after 5 s).
+    /// Solver substeps per step (rapier's `num_solver_iterations`).
     pub substeps: usize,
+    /// Projected Gauss-Seidel sweeps per substep (rapier's `num_internal_pgs_iterations`).
+    pub pgs_iterations: usize,
 }
 
 impl Default for PinchOptions {
+    /// 1 substep with 2 sweeps: over `mujoco_bench.py`'s 101 s the object stays within
+    /// 0.02 mm of its settled height and comes to rest (0.01 mm/s), as MuJoCo's does (0.007 mm)
+    /// and as rapier's 8- and 16-substep solutions do (0.01-0.04 mm). A single sweep ends
+    /// 1.3 mm low and still moving; 2-4 substeps with one sweep each creep upward by 3-8 mm
+    /// (rapier's penetration correction is solved without friction and walks the object up
+    /// the pads: with `friction_in_bias_pass` the creep shrinks about 5x).
     fn default() -> Self {
         PinchOptions {
             dt_s: 0.001,
-            substeps: 4,
+            substeps: 1,
+            pgs_iterations: 2,
         }
     }
 }
@@ -207,11 +215,14 @@ fn vec3(v: [f32; 3]) -> Vector {
 
 impl Pinch {
     /// Build the scene at the keyframe `pinch` (pads 0.5 mm from the object, squeeze targets
-    /// set). `None` when the options are out of range (dt outside 1e-5..0.02 s, substeps
-    /// outside 1..64).
+    /// set). `None` when the options are out of range (dt outside 1e-5..0.02 s, substeps or
+    /// sweeps outside 1..64).
     pub fn new(options: PinchOptions) -> Option<Pinch> {
         let ok_dt = options.dt_s.is_finite() && (1e-5..=0.02).contains(&options.dt_s);
-        if !ok_dt || !(1..=64).contains(&options.substeps) {
+        if !ok_dt
+            || !(1..=64).contains(&options.substeps)
+            || !(1..=64).contains(&options.pgs_iterations)
+        {
             return None;
         }
         let mut pw = PhysicsWorld::new();
@@ -222,6 +233,7 @@ impl Pinch {
             0.1,
             1.0,
         );
+        pw.integration_parameters.num_internal_pgs_iterations = options.pgs_iterations;
         pw.gravity = Vector::new(0.0, 0.0, -9.81);
         let hand = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
         let object =
