@@ -78,6 +78,13 @@ fn bench_pinch_prints_one_json_line() {
     assert_eq!(v["engine"], "rapier");
     assert_eq!(v["dt"], 0.001);
     assert_eq!(v["held"], true);
+    // The defaults: 1 substep with 2 Gauss-Seidel sweeps.
+    assert_eq!(v["substeps"], 1);
+    assert_eq!(v["pgs_iterations"], 2);
+    assert!(
+        v["hold_dz_max_mm"].as_f64().is_some_and(|d| d < 2.0),
+        "{line}"
+    );
     assert!(v["steps_per_s"].as_f64().unwrap_or(0.0) > 0.0);
     let forces: Vec<f64> = v["pad_forces_n"]
         .as_array()
@@ -95,6 +102,7 @@ fn bench_pinch_refuses_bad_flags_with_status_2() {
         &["--steps", "0"],
         &["--substeps", "100"],
         &["--pgs-iterations", "0"],
+        &["--pgs-iterations", "65"],
         &["--repeats", "-1"],
         &["--frobnicate"],
     ] {

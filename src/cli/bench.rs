@@ -3,8 +3,8 @@
 //! `sdh2 bench pinch` times the two-finger pinch of `../shared/bench/pinch.xml` rebuilt in
 //! rapier ([`crate::sim::Pinch`]) the way `mujoco_bench.py` times MuJoCo: settle, then
 //! `--repeats` timed runs of `--steps` steps on one thread, median steps/s, and the same hold
-//! check, after every timed run. Exit status 0 when the object was held throughout, 1 when
-//! not.
+//! check (`mujoco_bench.py`'s thresholds), made at the end of every timed run. Exit status 0
+//! when the object was held at each of them, 1 when not.
 //!
 //! `sdh2 bench scenario FILE` runs a scenario on the simulator `--repeats` times (no
 //! recording, no progress bar, tactile frames at the scenario's rate) and reports the median
@@ -105,18 +105,21 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
         pgs_iterations: args.pgs_iterations as usize,
     };
     let Some(mut scene) = Pinch::new(options) else {
-        unreachable!("the flag parsers keep dt and substeps in range")
+        unreachable!("the flag parsers keep dt, substeps and sweeps in range")
     };
     scene.step((args.settle_s / options.dt_s).round() as u64);
     let settled = scene.state();
     let mut rates = Vec::with_capacity(args.repeats as usize);
-    // Held for the whole run: checked after every timed run, not only at the end.
+    // Held over the whole run: checked at the end of every timed run, not only the last.
     let mut held = true;
+    let mut max_dz_mm: f64 = 0.0;
     for _ in 0..args.repeats {
         let t0 = Instant::now();
         scene.step(args.steps);
         rates.push(args.steps as f64 / t0.elapsed().as_secs_f64());
-        held &= pinch_holds(settled.object_z_mm, &scene.state());
+        let now = scene.state();
+        held &= pinch_holds(settled.object_z_mm, &now);
+        max_dz_mm = max_dz_mm.max((now.object_z_mm - settled.object_z_mm).abs());
     }
     let end = scene.state();
     let (lo, hi) = rates
@@ -140,6 +143,7 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
         "pad_forces_n": end.pad_forces_n.map(|f| round(f, 4)),
         "settled_pad_forces_n": settled.pad_forces_n.map(|f| round(f, 4)),
         "hold_dz_mm": round(end.object_z_mm - settled.object_z_mm, 5),
+        "hold_dz_max_mm": round(max_dz_mm, 5),
         "object_speed_mm_s": end.object_speed_mm_s,
         "sim_time_s": round(end.time_s, 3),
         "threads": 1,

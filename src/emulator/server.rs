@@ -37,7 +37,8 @@ pub struct EmulatorConfig {
     pub debug_lines: bool,
     /// Simulated seconds per wall-clock second.
     pub time_scale: f64,
-    /// Firmware/physics step, s.
+    /// Firmware tick, s: the firmware model steps this often and advances the hand by it (a
+    /// simulated hand runs its own physics step, the scenario's `dt_s`, as often as fits).
     pub step_s: f64,
     /// Encoder error added to reported angles, deg (see [`VirtualSdh::encoder_error_deg`]).
     pub encoder_error_deg: f64,

@@ -84,10 +84,13 @@ impl Drive {
     /// The controller's linear part is integrated implicitly (backward Euler on the
     /// velocity, the position from the new velocity), so stiff gains are stable at any step;
     /// when the torque it asks for exceeds the limit the motor gives exactly the limit and
-    /// the joint accelerates under that, the load and its damping (`-d v`, the back-EMF and
-    /// gear drag that stay when the current saturates; without it a saturated axis is an
-    /// undamped mass on the pads' springs, and two fingers squeezing at their limits shuttle
-    /// the object about). At a joint limit the joint stops.
+    /// the joint accelerates under that, the load and the damping `-d v`, taken as passive
+    /// drag of the gear train that stays when the current saturates (an assumption: no data
+    /// sheet splits the damping between servo and gears, so all of it is kept). Without it a
+    /// saturated axis is an undamped mass on the pads' springs and two fingers squeezing at
+    /// their limits shuttle the object about; with it a back-driven axis resists with its
+    /// limit plus `d |v|`, and a saturated axis moves at most at limit / d (75 deg/s for a
+    /// proximal axis at 0.5 A). At a joint limit the joint stops.
     pub fn step(&mut self, p: &DriveParams, reference: Reference, load: Load, dt_s: f64) {
         let (k, d, j, h) = (
             p.stiffness_nm_per_rad,
@@ -230,15 +233,16 @@ mod tests {
     }
 
     /// A drive commanded deep into a stiff contact (a wall at 0 rad, 3000 N*m/rad: a bottomed
-    /// pad seen through a 0.12 m lever), its load measured once per 2 ms physics step and
-    /// held over 4 substeps, as the world does. Returns the last 0.2 s's angle range.
-    fn press_wall(with_stiffness: bool) -> (f64, f64) {
+    /// pad seen through a 0.12 m lever), its load measured once per physics step of `dt` and
+    /// held over its 4 substeps, as the world does. Returns the last 0.2 s's angle range.
+    fn press_wall(with_stiffness: bool, dt: f64) -> (f64, f64) {
         let p = proximal();
         let wall = 3000.0;
         let mut d = Drive::at(-0.05);
         let mut r = Reference::at(-0.05);
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for i in 0..1000 {
+        let steps = (2.0 / dt).round() as usize;
+        for i in 0..steps {
             let touching = d.q_rad > 0.0;
             let load = Load {
                 torque_nm: if touching { -wall * d.q_rad } else { 0.0 },
@@ -250,10 +254,10 @@ mod tests {
                 at_rad: d.q_rad,
             };
             for _ in 0..4 {
-                r.step(0.3, 1.7, 7.0, 0.0005);
-                d.step(&p, r, load, 0.0005);
+                r.step(0.3, 1.7, 7.0, dt / 4.0);
+                d.step(&p, r, load, dt / 4.0);
             }
-            if i >= 900 {
+            if i as f64 * dt >= 1.8 {
                 lo = lo.min(d.q_rad);
                 hi = hi.max(d.q_rad);
             }
@@ -263,17 +267,20 @@ mod tests {
 
     #[test]
     fn a_stiff_contact_met_implicitly_holds_still_at_the_current_limited_force() {
-        let (lo, hi) = press_wall(true);
-        // Rest where the wall's torque balances the motor's limit: 1.05 / 3000 rad.
+        // Rest where the wall's torque balances the motor's limit: 1.05 / 3000 rad; at the
+        // scenarios' 5 ms step and at a finer 2 ms one.
         let rest = proximal().max_torque_nm / 3000.0;
-        assert!(
-            (lo - rest).abs() < 1e-5 && (hi - rest).abs() < 1e-5,
-            "{lo}..{hi}, rest {rest}"
-        );
-        // The same load held one step late, as a constant, does not settle: the joint
-        // bounces off the wall (why the world passes the pads' stiffness with the load).
-        let (lo, hi) = press_wall(false);
-        assert!(hi - lo > 10.0 * rest, "{lo}..{hi}");
+        for dt in [0.005, 0.002] {
+            let (lo, hi) = press_wall(true, dt);
+            assert!(
+                (lo - rest).abs() < 1e-5 && (hi - rest).abs() < 1e-5,
+                "dt {dt}: {lo}..{hi}, rest {rest}"
+            );
+            // The same load held one step late, as a constant, does not settle: the joint
+            // bounces off the wall (why the world passes the pads' stiffness with the load).
+            let (lo, hi) = press_wall(false, dt);
+            assert!(hi - lo > 10.0 * rest, "dt {dt}: {lo}..{hi}");
+        }
     }
 
     /// A joint pushing at its current limit into a soft spring (a pad seen through the lever,

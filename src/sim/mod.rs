@@ -28,7 +28,7 @@
 //!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
 //! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`../shared/bench/pinch.xml`)
 //!   rebuilt value for value (a rapier multibody, as MuJoCo's articulated fingers, with the
-//!   hand's solver settings), timed by
+//!   hand's solver settings but its own substeps and sweeps), timed by
 //!   `sdh2 bench pinch`.
 
 mod chain;

@@ -1,7 +1,8 @@
 //! The physics speed anchor: two opposed SDH2 fingers pinching a cylinder, rebuilt value for
 //! value from the MuJoCo scene `../shared/bench/pinch.xml` (geometry, masses, inertias, servo
-//! gains and torque limits, friction, start pose, dt), simulated with the same rapier settings
-//! as the hand of [`SimHand`](super::SimHand). Unlike the hand (kinematic links posed by stiff
+//! gains and torque limits, friction, start pose, dt), simulated with the hand's rapier
+//! settings (see [`super::world`]) except the solver iterations ([`PinchOptions`]). Unlike the
+//! hand of [`SimHand`](super::SimHand) (kinematic links posed by stiff
 //! axis drives, see `super::drive`), the pinch keeps MuJoCo's formulation: dynamic links on a
 //! reduced-coordinate multibody with force-based position motors. Its servos are soft
 //! (kp 3 N m/rad), so the fingers' compliance is the servo, and coupling such a drive to the
@@ -161,7 +162,7 @@ pub struct PinchOptions {
 
 impl Default for PinchOptions {
     /// 1 substep with 2 sweeps: over `mujoco_bench.py`'s 101 s the object stays within
-    /// 0.02 mm of its settled height and comes to rest (0.01 mm/s), as MuJoCo's does (0.007 mm)
+    /// 0.016 mm of its settled height and comes to rest (0.01 mm/s), as MuJoCo's does (0.007 mm)
     /// and as rapier's 8- and 16-substep solutions do (0.01-0.04 mm). A single sweep ends
     /// 1.3 mm low and still moving; 2-4 substeps with one sweep each creep upward by 3-8 mm
     /// (rapier's penetration correction is solved without friction and walks the object up

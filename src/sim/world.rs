@@ -54,7 +54,8 @@ pub(crate) fn rpy_deg(rpy: [f64; 3]) -> UnitQuaternion<f64> {
     )
 }
 
-/// The solver settings shared by the hand and the pinch bench: `dt`, substeps, `length_unit`
+/// The solver settings shared by the hand and the pinch bench (which then sets its own
+/// Gauss-Seidel sweeps): `dt`, substeps, `length_unit`
 /// 0.1, no contact recycling (the tactile model needs fresh points), Coulomb friction, and
 /// the penetration left uncorrected.
 pub(crate) fn set_integration_parameters(
