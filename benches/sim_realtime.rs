@@ -3,7 +3,8 @@
 //! physics step, plus the default 30 frames/s for comparison. Run with
 //! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
 //! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
-//! simulated s. Also the MuJoCo anchor scene ([`Pinch`], 1000 steps of 1 ms per iteration);
+//! simulated s. Also the MuJoCo anchor scene ([`Pinch`] with its default solver settings,
+//! 1000 steps of 1 ms per iteration);
 //! `sdh2 bench pinch` gives the same figure as steps/s for the side-by-side comparison.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -37,10 +38,12 @@ fn bench(c: &mut Criterion) {
             b.iter(|| pinch.step(black_box(1000)))
         });
     }
+    // The scenarios' setting (5 ms x 4) first, then finer ones.
     let cases = [
+        (0.005, 4, false),
+        (0.005, 4, true),
         (0.002, 4, true),
         (0.001, 4, true),
-        (0.001, 8, true),
         (0.002, 4, false),
     ];
     for (dt_s, substeps, every_step) in cases {

@@ -236,18 +236,24 @@ fn the_object_is_placed_again_for_the_next_client() {
         .unwrap_or_else(|| panic!("no object"))
         .position_mm;
     {
-        // Close the fingers hard past the object's sides and open them: it is knocked away.
+        // Squeeze the object (the world lets it go once both pads press it), then open the
+        // fingers: it falls away.
         let mut l = link(&h);
+        let moved = |mm: f64| {
+            h.object_state().is_some_and(|o| {
+                let d: f64 = (0..3).map(|i| (o.position_mm[i] - start[i]).powi(2)).sum();
+                d.sqrt() > mm
+            })
+        };
         l.set_power(&[true; 7]).unwrap_or_else(|e| panic!("{e}"));
         l.set_targets(&[90.0, 30.0, 30.0, -90.0, 0.0, 30.0, 30.0])
             .unwrap_or_else(|e| panic!("{e}"));
         l.move_to_targets().unwrap_or_else(|e| panic!("{e}"));
-        wait_for("the object to move", || {
-            h.object_state().is_some_and(|o| {
-                let d: f64 = (0..3).map(|i| (o.position_mm[i] - start[i]).powi(2)).sum();
-                d.sqrt() > 5.0
-            })
-        });
+        wait_for("the squeeze", || moved(0.05));
+        l.set_targets(&[90.0, -25.0, 35.0, -90.0, 0.0, -25.0, 35.0])
+            .unwrap_or_else(|e| panic!("{e}"));
+        l.move_to_targets().unwrap_or_else(|e| panic!("{e}"));
+        wait_for("the object to fall", || moved(5.0));
     }
     let _l = link(&h);
     let again = h
