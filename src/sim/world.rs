@@ -1,6 +1,7 @@
 //! The rapier world built from the [`HandModel`]: a fixed palm, kinematic finger links posed
 //! by the axis drives ([`super::drive`], [`super::chain`]), a dynamic pad body on a spring
-//! joint under each fingertip's colliders, and the object.
+//! joint under each fingertip's colliders, and the object. A pad body is simulated only while
+//! the object is near it ([`PAD_AWAKE_MM`]).
 //!
 //! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
 //! leaving this module is converted back to mm / f64.
@@ -16,7 +17,15 @@ use super::servo::Reference;
 pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use rapier3d::parry::bounding_volume::BoundingVolume;
 use rapier3d::prelude::*;
+
+/// How close (mm) the bounding boxes of the object and of a fingertip pad must come for the
+/// pad's spring body to be simulated. Farther away (the parked thumb's pad in every shipped
+/// scenario) the body and its colliders are switched off: a pad that touches nothing has
+/// nothing to solve, and its joint was a third of the solver's pad work. An object cannot
+/// cover this in a step (20 mm in 5 ms is 4 m/s).
+pub(crate) const PAD_AWAKE_MM: f64 = 20.0;
 
 /// Length unit handed to rapier (metres per "typical object size").
 const LENGTH_UNIT_M: f64 = 0.1;
@@ -426,15 +435,65 @@ impl World {
                 b.set_next_kinematic_position(self.units.pose(&self.kin.world_from_link[j.child]));
             }
         }
+        self.gate_pad_springs();
+    }
+
+    /// Switch each fingertip pad's spring body on when the object's bounding box comes within
+    /// [`PAD_AWAKE_MM`] of the pad's colliders, placed at rest on its link, and off when it
+    /// is farther.
+    fn gate_pad_springs(&mut self) {
+        let Some(object) = self.pw.colliders.get(self.object_collider) else {
+            return;
+        };
+        let reach = object
+            .compute_aabb()
+            .loosened(self.units.length(PAD_AWAKE_MM));
+        for (pad, spring) in self.pads.iter().zip(&self.pad_springs) {
+            let (Some(spring), Some(link)) =
+                (spring, self.pw.bodies.get(self.links[pad.link].body))
+            else {
+                continue;
+            };
+            // At rest the pad body sits where its link is; its colliders are placed from there.
+            let rest = *link.next_position();
+            let near = self.pw.bodies.get(spring.body).is_some_and(|b| {
+                b.colliders().iter().any(|&h| {
+                    self.pw.colliders.get(h).is_some_and(|c| {
+                        let at = rest * c.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+                        c.shape().compute_aabb(&at).intersects(&reach)
+                    })
+                })
+            });
+            let Some(body) = self.pw.bodies.get_mut(spring.body) else {
+                continue;
+            };
+            if near && !body.is_enabled() {
+                body.set_position(rest, true);
+                body.set_linvel(Vector::ZERO, true);
+                body.set_angvel(Vector::ZERO, true);
+                body.set_enabled(true);
+            } else if !near && body.is_enabled() {
+                body.set_enabled(false);
+            }
+        }
+    }
+
+    /// The spring body of pad `pad`, if it has one and it is simulated now.
+    fn pad_spring_on(&self, pad: usize) -> Option<RigidBodyHandle> {
+        let sp = self.pad_springs.get(pad).copied().flatten()?;
+        self.pw
+            .bodies
+            .get(sp.body)
+            .is_some_and(|b| b.is_enabled())
+            .then_some(sp.body)
     }
 
     /// Compression of pad `pad` (an index into `pads`), mm: 0 for a rigid pad.
     pub fn pad_compression_mm(&self, pad: usize) -> f64 {
-        let (Some(Some(sp)), Some(pc)) = (self.pad_springs.get(pad), self.pads.get(pad)) else {
+        let (Some(sp), Some(pc)) = (self.pad_spring_on(pad), self.pads.get(pad)) else {
             return 0.0;
         };
-        let (Some(link), Some(body)) = (self.link_pose_mm(pc.link), self.pw.bodies.get(sp.body))
-        else {
+        let (Some(link), Some(body)) = (self.link_pose_mm(pc.link), self.pw.bodies.get(sp)) else {
             return 0.0;
         };
         // Measured at the middle of the pad face (the rail's anchor).
@@ -446,11 +505,11 @@ impl World {
     /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
     /// elastomer's compression for a fingertip pad.
     pub fn pad_pose_mm(&self, pad: usize) -> Option<Isometry3<f64>> {
-        match self.pad_springs.get(pad).copied().flatten() {
+        match self.pad_spring_on(pad) {
             Some(sp) => self
                 .pw
                 .bodies
-                .get(sp.body)
+                .get(sp)
                 .map(|b| self.units.iso_mm(b.position())),
             None => self.link_pose_mm(self.pads.get(pad)?.link),
         }
@@ -528,6 +587,48 @@ mod tests {
                 a.mins.y
             );
             assert!((a.maxs.y - a.mins.y - width / 3.0).abs() < 1e-4);
+        }
+    }
+
+    /// Put the object at one fingertip pad after the other: only that pad's spring body (the
+    /// pads are 50 mm and more apart) is simulated; a pad that is off reads no compression and
+    /// sits on its link.
+    #[test]
+    fn only_the_pads_near_the_object_are_simulated() {
+        let model = HandModel::sdh2().unwrap_or_else(|e| panic!("{e}"));
+        let config = SimConfig::default();
+        let mut w = World::build(&model, &config).unwrap_or_else(|e| panic!("{e:?}"));
+        let refs = config
+            .initial_joints_deg
+            .map(|q| Reference::at(q.to_radians()));
+        let sprung: Vec<usize> = (0..w.pads.len())
+            .filter(|&i| w.pad_springs[i].is_some())
+            .collect();
+        assert_eq!(sprung.len(), 3, "f1, f2 and the thumb: {sprung:?}");
+        for &near in &sprung {
+            let at = w
+                .link_pose_mm(w.pads[near].link)
+                .unwrap_or_else(|| panic!("pad {near} pose"));
+            // Half a pad thickness in front of the pad face's middle.
+            let face = at * nalgebra::Point3::new(PAD_CENTRE_MM[0] + 30.0, 0.0, PAD_CENTRE_MM[2]);
+            if let Some(b) = w.pw.bodies.get_mut(w.object_body) {
+                b.set_translation(w.units.point(face.coords.into()), true);
+            }
+            // A step moves the object's collider there (the gate reads colliders).
+            w.pw.step();
+            w.drive(&model, &refs, &[], config.gravity_m_s2);
+            for &i in &sprung {
+                assert_eq!(
+                    w.pad_spring_on(i).is_some(),
+                    i == near,
+                    "pad {i}, object at {near}"
+                );
+                if i != near {
+                    assert_eq!(w.pad_compression_mm(i), 0.0);
+                    let link = w.link_pose_mm(w.pads[i].link);
+                    assert_eq!(w.pad_pose_mm(i), link, "pad {i} sits on its link");
+                }
+            }
         }
     }
 
