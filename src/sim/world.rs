@@ -3,8 +3,8 @@
 //! joint under each fingertip's colliders, and the object. A pad body is simulated only while
 //! the object is near it ([`PAD_AWAKE_MM`]).
 //!
-//! rapier works in metres in the paper's world frame (f32, `length_unit` = 0.1); everything
-//! leaving this module is converted back to mm / f64.
+//! rapier works in the paper's world frame in f32, in metres or millimetres depending on the
+//! object ([`Units`]); everything leaving this module is converted back to mm, N and f64.
 
 use super::chain::{Kinematics, PAD_CENTRE_MM};
 use super::config::{MotorOptions, SimConfig};
@@ -282,6 +282,7 @@ impl World {
                     .gravity_scale(0.0)
                     .can_sleep(false),
             );
+            // N/m and N*s/m are kg/s^2 and kg/s: the same numbers in any length unit.
             let k = pad_opts.stiffness_n_per_mm * 1000.0;
             // The rail's anchor in the middle of the pad face, where the loads act.
             let centre =
@@ -609,7 +610,8 @@ mod tests {
             let at = w
                 .link_pose_mm(w.pads[near].link)
                 .unwrap_or_else(|| panic!("pad {near} pose"));
-            // Half a pad thickness in front of the pad face's middle.
+            // 30 mm in front of the pad face's middle: the default 30 mm cylinder's surface is
+            // 15 mm from the face, inside the 20 mm reach.
             let face = at * nalgebra::Point3::new(PAD_CENTRE_MM[0] + 30.0, 0.0, PAD_CENTRE_MM[2]);
             if let Some(b) = w.pw.bodies.get_mut(w.object_body) {
                 b.set_translation(w.units.point(face.coords.into()), true);
