@@ -1,12 +1,9 @@
-//! parry has no exact ellipsoid: the simulator uses a convex hull with vertices `facet_deg`
-//! apart. This shows what the resolution does to the barycenter trace: f1 presses an
-//! ellipsoid fixture that is slowly pitched about y0, so the contact rolls along the pad.
-//! The pad image comes from the exact ellipsoid (the skin model); the hull only places the
-//! solver contact and carries the force. With the contacts right (an ellipsoid's world is in
-//! millimetres, see `sim::units`) a 10 deg hull gives the same smooth trace as a 2 deg one.
-//! In metres, where parry misplaced contacts on the pad's arc, the 10 deg hull's trace jumped
-//! twice as far per frame as the 2 deg one's, which this test used to assert as the effect of
-//! the facets.
+//! The rolling contact on an exact ellipsoid: f1 presses an ellipsoid fixture that is slowly
+//! pitched about y0, so the contact rolls along the pad. The barycentre read from each
+//! tactile frame must follow, smoothly, the pad point where the ellipsoid reaches deepest,
+//! found here by a dense search along the pad (FK of the measured joints) on the ellipsoid's
+//! closed form. (With the former convex hulls this test compared a 10 deg hull's trace with
+//! a 2 deg one's.)
 //!
 //! Run with `cargo test --release --test sim_ellipsoid -- --nocapture` to see the numbers.
 
@@ -14,14 +11,23 @@ use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::sim::{ObjectShape, SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, TEXEL_MM, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// The cgx trace (one value per tactile frame) while the fixture pitches from -15 to +15 deg.
-fn trace(facet_deg: f64) -> Vec<f64> {
+/// Signed distance-like measure of a point (mm, object frame) to the ellipsoid `semi`:
+/// (|q/A| - 1) times the smallest semi-axis, negative inside; its minimum along the pad is
+/// where the ellipsoid reaches deepest.
+fn ellipsoid_depth(semi: [f64; 3], q: [f64; 3]) -> f64 {
+    let k = (0..3).map(|i| (q[i] / semi[i]).powi(2)).sum::<f64>().sqrt();
+    (k - 1.0) * semi.iter().cloned().fold(f64::MAX, f64::min)
+}
+
+/// The (read, true) cgx pairs, one per tactile frame in contact, while the fixture pitches
+/// from -15 to +15 deg.
+fn trace() -> Vec<(f64, f64)> {
     let semi = [15.0, 25.0, 20.0];
     let q: [f64; 7] = [90.0, 10.0, -10.0, -90.0, 0.0, -30.0, 0.0];
     let touch = ok(fk(Finger::F1, q[1].to_radians(), q[2].to_radians(), 10.0));
@@ -31,14 +37,11 @@ fn trace(facet_deg: f64) -> Vec<f64> {
         initial_joints_deg: q,
         ..SimConfig::default()
     };
-    c.object.shape = ObjectShape::Ellipsoid {
-        semi_axes_mm: semi,
-        facet_deg,
-    };
+    c.object.shape = ObjectShape::Ellipsoid { semi_axes_mm: semi };
     c.object.position_mm = [centre.x, 0.0, centre.y];
     c.physics.object_release_force_n = 100.0;
     // Frictionless, so that the trace shows geometry only: with friction the pitching fixture
-    // drags the compliant fingertip along (stick-slip), which hides the facets.
+    // drags the compliant fingertip along (stick-slip).
     c.object.friction = 0.0;
     c.tactile.noise_std_counts = 0.0;
     let ex = ContactExtraction {
@@ -60,18 +63,30 @@ fn trace(facet_deg: f64) -> Vec<f64> {
     let steps = 500; // 1 s of pitching at 2 ms steps
     let mut last_stamp = u32::MAX;
     for k in 1..=steps {
-        ok(hand.move_fixture(
-            c.object.position_mm,
-            [0.0, pitch(f64::from(k) / f64::from(steps)), 0.0],
-        ));
+        let pitch_deg = pitch(f64::from(k) / f64::from(steps));
+        ok(hand.move_fixture(c.object.position_mm, [0.0, pitch_deg, 0.0]));
         ok(hand.advance(c.physics.dt_s));
         let f = ok(hand.read_tactile());
         if f.timestamp_ms != last_stamp {
             last_stamp = f.timestamp_ms;
             let pc = extract_contact(&f, &m, &ex);
-            // A facet edge passing under the pad can part the contact for a frame.
             if pc.in_contact {
-                out.push(pc.cgx_mm);
+                let q = ok(hand.read_joints()).planar();
+                let (p1, d1) = q.finger(Finger::F1);
+                // World to object frame: undo the pitch about y.
+                let (sn, cs) = pitch_deg.to_radians().sin_cos();
+                let depth = |s: f64| {
+                    fk(Finger::F1, p1, d1, s).map_or(f64::INFINITY, |t| {
+                        let (x, z) = (t.point.x - centre.x, t.point.y - centre.y);
+                        ellipsoid_depth(semi, [cs * x - sn * z, 0.0, sn * x + cs * z])
+                    })
+                };
+                let truth = (0..=5000)
+                    .map(|i| f64::from(i) * 0.01)
+                    .map(|s| (s, depth(s)))
+                    .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+                    .0;
+                out.push((pc.cgx_mm, truth));
             }
         }
     }
@@ -99,45 +114,37 @@ fn max_step(t: &[f64]) -> f64 {
 }
 
 #[test]
-fn ellipsoid_barycenter_traces_are_smooth_at_any_hull_resolution() {
-    let coarse = trace(10.0);
-    let fine = trace(2.0);
+fn the_barycenter_follows_the_rolling_contact_on_an_exact_ellipsoid() {
+    let pairs = trace();
+    let read: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+    let truth: Vec<f64> = pairs.iter().map(|p| p.1).collect();
     let span = |t: &[f64]| {
         t.iter().cloned().fold(f64::MIN, f64::max) - t.iter().cloned().fold(f64::MAX, f64::min)
     };
-    for (name, t) in [("10 deg", &coarse), ("2 deg", &fine)] {
-        eprintln!(
-            "facet {name}: {} frames, cgx span {:.2} mm, largest frame-to-frame step {:.3} mm, largest deviation from a line {:.3} mm",
-            t.len(),
-            span(t),
-            max_step(t),
-            roughness(t)
-        );
-    }
-    assert!(
-        fine.len() >= 28 && coarse.len() >= 20,
-        "frames in contact: {} fine, {} coarse",
-        fine.len(),
-        coarse.len()
+    let worst = pairs.iter().map(|(r, t)| (r - t).abs()).fold(0.0, f64::max);
+    eprintln!(
+        "{} frames, cgx span {:.2} mm (true {:.2}), largest frame-to-frame step {:.3} mm, largest deviation from a line {:.3} mm, largest error {worst:.3} mm",
+        read.len(),
+        span(&read),
+        span(&truth),
+        max_step(&read),
+        roughness(&read)
     );
-    assert!(span(&fine) > 1.0, "the contact must roll along the pad");
-    for (name, t) in [("10 deg", &coarse), ("2 deg", &fine)] {
-        // Under a tenth of a texel per frame, and no bump off the trace's line.
-        assert!(
-            max_step(t) < 0.35,
-            "{name} facets: step {} in {t:?}",
-            max_step(t)
-        );
-        assert!(
-            roughness(t) < 0.3,
-            "{name} facets: {} off a line",
-            roughness(t)
-        );
-    }
+    assert!(read.len() >= 28, "frames in contact: {}", read.len());
+    assert!(span(&truth) > 1.0, "the contact must roll along the pad");
+    // Under a tenth of a texel per frame, and no bump off the trace's line.
     assert!(
-        (span(&coarse) - span(&fine)).abs() < 0.3,
-        "the contact rolls {} mm on the 10 deg hull, {} mm on the 2 deg one",
-        span(&coarse),
-        span(&fine)
+        max_step(&read) < 0.35,
+        "step {} in {read:?}",
+        max_step(&read)
+    );
+    assert!(roughness(&read) < 0.3, "{} off a line", roughness(&read));
+    // Where the geometry says, within a third of a texel, and rolling as far.
+    assert!(worst < TEXEL_MM / 3.0, "read {read:?}, true {truth:?}");
+    assert!(
+        (span(&read) - span(&truth)).abs() < 0.3,
+        "rolls {} mm, the geometry says {} mm",
+        span(&read),
+        span(&truth)
     );
 }

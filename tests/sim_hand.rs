@@ -297,7 +297,6 @@ fn holds_a_cylinder_and_lets_go() {
 fn holds_an_ellipsoid_and_lets_go() {
     let shape = ObjectShape::Ellipsoid {
         semi_axes_mm: [15.0, 25.0, 20.0],
-        facet_deg: 3.0,
     };
     let (slip, drop) = hold_and_release(&object_config(shape));
     assert!(slip < SLIP_BOUND_MM, "slip {slip} mm");

@@ -436,13 +436,12 @@ pub enum ObjectShape {
         /// Length along the axis, mm.
         length_mm: f64,
     },
-    /// An ellipsoid with semi-axes along local x, y, z. parry has no exact ellipsoid: this is
-    /// the convex hull of points on it, `facet_deg` apart in both latitude and longitude.
+    /// An ellipsoid with semi-axes along local x, y, z, exact in the physics (a closed-form
+    /// support map; until December 2026 a convex hull with a `facet_deg` key, which is now
+    /// refused as unknown).
     Ellipsoid {
         /// Semi-axes (x, y, z), mm.
         semi_axes_mm: [f64; 3],
-        /// Angular spacing of the hull's vertices, deg (smaller = smoother normals).
-        facet_deg: f64,
     },
     /// The two-curvature body: a prism along local y whose cross-section in the fingers'
     /// plane is the convex hull of two circles (radius `radius_a_mm` at the object origin,
@@ -494,14 +493,11 @@ impl ObjectShape {
                 check_positive("object.shape.radius_mm", radius_mm, MAX_MM)?;
                 check_positive("object.shape.length_mm", length_mm, MAX_MM)
             }
-            ObjectShape::Ellipsoid {
-                semi_axes_mm,
-                facet_deg,
-            } => {
+            ObjectShape::Ellipsoid { semi_axes_mm } => {
                 for (i, a) in semi_axes_mm.iter().enumerate() {
                     check_positive(&format!("object.shape.semi_axes_mm[{i}]"), *a, MAX_MM)?;
                 }
-                facet(facet_deg)
+                Ok(())
             }
             ObjectShape::TwoCurvature {
                 radius_a_mm,

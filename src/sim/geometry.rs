@@ -186,27 +186,6 @@ fn steps(total_deg: f64, step_deg: f64) -> usize {
     (total_deg / step_deg).ceil().max(3.0) as usize
 }
 
-/// Points on an ellipsoid with semi-axes (a, b, c) along x, y, z, `facet_deg` apart. The
-/// poles lie on y, so the cross-section in the fingers' plane (x-z) is the finest ring.
-pub fn ellipsoid_points_mm(semi_axes_mm: [f64; 3], facet_deg: f64) -> Vec<[f64; 3]> {
-    let [a, b, c] = semi_axes_mm;
-    let n_lat = steps(180.0, facet_deg);
-    let n_lon = steps(360.0, facet_deg);
-    let mut out = vec![[0.0, -b, 0.0], [0.0, b, 0.0]];
-    for i in 1..n_lat {
-        let phi = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / n_lat as f64;
-        for j in 0..n_lon {
-            let lam = std::f64::consts::TAU * j as f64 / n_lon as f64;
-            out.push([
-                a * phi.cos() * lam.cos(),
-                b * phi.sin(),
-                c * phi.cos() * lam.sin(),
-            ]);
-        }
-    }
-    out
-}
-
 /// Points of the two-curvature prism (see `ObjectShape::TwoCurvature`).
 pub fn two_curvature_points_mm(
     radius_a_mm: f64,
@@ -268,13 +247,5 @@ mod tests {
             read_stl_vertices_mm(&bytes[..100]),
             Err(MeshError::Truncated { .. })
         ));
-    }
-
-    #[test]
-    fn ellipsoid_points_are_on_the_ellipsoid() {
-        for p in ellipsoid_points_mm([20.0, 30.0, 25.0], 5.0) {
-            let s = (p[0] / 20.0).powi(2) + (p[1] / 30.0).powi(2) + (p[2] / 25.0).powi(2);
-            assert!((s - 1.0).abs() < 1e-12);
-        }
     }
 }

@@ -19,7 +19,7 @@
 //!   off, Coulomb friction, plus soft-finger twist friction (`twist_friction_radius_mm`)
 //!   about each pad's contact normal, which rapier's point contacts lack. The thumb
 //!   starts folded back (-90 deg), clear of the object.
-//! - Object: cylinder (exact), ellipsoid and two-curvature body (convex hulls, `facet_deg`),
+//! - Object: cylinder and ellipsoid (exact), two-curvature body (convex hull, `facet_deg`),
 //!   sphere, box. It is a fixture until both opposed fingers press it with
 //!   `physics.object_release_force_n`, then dynamic for good.
 //! - Tactile: when a frame is due (`frame_rate_hz`, held in between), each pad's solver normal
@@ -35,8 +35,10 @@ mod chain;
 mod config;
 mod contact;
 mod drive;
+mod ellipsoid;
 mod geometry;
 mod hand;
+mod hulls;
 mod model;
 mod objects;
 mod patch;

@@ -1,7 +1,9 @@
-//! The manipulated object in rapier: its shape (exact primitives or convex hulls) and body.
+//! The manipulated object in rapier: its shape (exact primitives, an exact ellipsoid, or a
+//! convex hull for the two-curvature body) and body.
 
 use super::config::{ObjectShape, SimConfig};
-use super::geometry::{ellipsoid_points_mm, two_curvature_points_mm};
+use super::ellipsoid::Ellipsoid;
+use super::geometry::two_curvature_points_mm;
 use super::world::{BuildError, Units, rpy_deg};
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
@@ -11,17 +13,16 @@ pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape>
     let m = |v: f64| u.length(v);
     let hull = |pts: Vec<[f64; 3]>| {
         let pts: Vec<Vector> = pts.into_iter().map(|p| u.point(p)).collect();
-        SharedShape::convex_hull(&pts)
+        super::hulls::convex_hull(&pts)
     };
     match *shape {
         ObjectShape::Cylinder {
             radius_mm,
             length_mm,
         } => Some(SharedShape::cylinder(m(0.5 * length_mm), m(radius_mm))),
-        ObjectShape::Ellipsoid {
-            semi_axes_mm,
-            facet_deg,
-        } => hull(ellipsoid_points_mm(semi_axes_mm, facet_deg)),
+        ObjectShape::Ellipsoid { semi_axes_mm, .. } => {
+            Ellipsoid::new(u.point(semi_axes_mm)).map(SharedShape::new)
+        }
         ObjectShape::TwoCurvature {
             radius_a_mm,
             radius_b_mm,
@@ -135,19 +136,37 @@ mod tests {
             .reduce(f64::min)
     }
 
-    /// A hull placed against the fingertip arc at a known gap (found by bisection on the
-    /// analytic surface and the hull's own vertices) gets its contact at that gap, in the
-    /// length unit of its world. In metres parry got 66 of these 900 ellipsoid poses wrong,
-    /// by up to 10 mm (penetrations reported as gaps); the two-curvature body, which lives in
-    /// metres for its line contacts (see `sim::units`), 6 of 900.
+    /// The exact ellipsoid placed against the fingertip arc at a known gap (found by bisection
+    /// on the analytic pad surface and dense points of the ellipsoid's surface facing it) gets
+    /// its contact at that gap, in the length unit of its world. (With the former 3 deg hull
+    /// in metres, parry got 66 of these 900 poses wrong, by up to 10 mm: penetrations
+    /// reported as gaps.)
     #[test]
-    fn hull_contacts_on_the_fingertip_arc_are_where_the_geometry_says() {
-        let semi_axes_mm = [24.0, 25.0, 30.0];
-        let ellipsoid = ObjectShape::Ellipsoid {
-            semi_axes_mm,
-            facet_deg: 3.0,
+    fn ellipsoid_contacts_on_the_fingertip_arc_are_where_the_geometry_says() {
+        let a = [24.0, 25.0, 30.0];
+        let ellipsoid = ObjectShape::Ellipsoid { semi_axes_mm: a };
+        // Surface points whose outward normal is within 12 deg of `dir` (object frame),
+        // 0.3 deg apart: the support points A^2 d / |A d| of those directions.
+        let facing = |dir: nalgebra::Vector3<f64>| {
+            let dir = dir.normalize();
+            let t1 = dir
+                .cross(&nalgebra::Vector3::y())
+                .try_normalize(1e-9)
+                .unwrap_or_else(|| dir.cross(&nalgebra::Vector3::x()).normalize());
+            let t2 = dir.cross(&t1);
+            let mut pts = Vec::new();
+            for i in -40..=40 {
+                for j in -40..=40 {
+                    let (p, q) = ((i as f64 * 0.3).to_radians(), (j as f64 * 0.3).to_radians());
+                    let d = dir + t1 * p.tan() + t2 * q.tan();
+                    let ad = nalgebra::Vector3::new(a[0] * d.x, a[1] * d.y, a[2] * d.z);
+                    let n = ad.norm();
+                    pts.push([a[0] * ad.x / n, a[1] * ad.y / n, a[2] * ad.z / n]);
+                }
+            }
+            pts
         };
-        let wrong = wrong_arc_contacts(&ellipsoid_points_mm(semi_axes_mm, 3.0), &ellipsoid);
+        let wrong = wrong_arc_contacts(facing, &ellipsoid);
         assert!(
             wrong.is_empty(),
             "{ellipsoid:?}: {} of 900 poses wrong: {:?}",
@@ -157,9 +176,10 @@ mod tests {
     }
 
     /// Poses (arc step, rotation, gap) of `object` against the arc whose contact is not at
-    /// the gap, in the world unit of `object`.
+    /// the gap, in the world unit of `object`; `surface(dir)` gives the object's points that
+    /// can touch the pad (object frame, mm), those whose outward normal is near `dir`.
     fn wrong_arc_contacts(
-        vertices: &[[f64; 3]],
+        surface: impl Fn(nalgebra::Vector3<f64>) -> Vec<[f64; 3]>,
         object: &ObjectShape,
     ) -> Vec<(i32, f64, f64, Option<f64>)> {
         let u = Units::for_object(object);
@@ -184,6 +204,8 @@ mod tests {
                 let at = |s: f64| {
                     Translation3::new(foot[0] + normal[0] * s, 0.0, foot[2] + normal[2] * s)
                 };
+                // The object's points that can touch: those facing the pad (-normal).
+                let vertices = surface(rot.inverse() * -nalgebra::Vector3::from(normal));
                 let gap_at = |s: f64| {
                     vertices
                         .iter()

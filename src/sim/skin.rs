@@ -200,7 +200,6 @@ mod tests {
         assert!((object_sdf_mm(&cyl, [0.0, 0.0, -9.0]) + 1.0).abs() < 1e-12);
         let ell = ObjectShape::Ellipsoid {
             semi_axes_mm: [15.0, 25.0, 20.0],
-            facet_deg: 3.0,
         };
         assert!(object_sdf_mm(&ell, [15.0, 0.0, 0.0]).abs() < 1e-12);
         assert!((object_sdf_mm(&ell, [0.0, 0.0, 20.5]) - 0.5).abs() < 1e-3);

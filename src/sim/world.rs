@@ -104,7 +104,7 @@ fn shape_of(p: &Primitive, u: Units) -> Option<(SharedShape, UnitQuaternion<f64>
         }
         Primitive::ConvexMesh { vertices_mm, .. } => {
             let pts: Vec<Vector> = vertices_mm.iter().map(|v| u.point(*v)).collect();
-            (SharedShape::convex_hull(&pts)?, UnitQuaternion::identity())
+            (super::hulls::convex_hull(&pts)?, UnitQuaternion::identity())
         }
     })
 }
@@ -136,7 +136,7 @@ fn strip_hull(vertices_mm: &[[f64; 3]], n: usize, u: Units) -> Option<SharedShap
             .iter()
             .flat_map(|p| [u.point([p[0], y0, p[1]]), u.point([p[0], y1, p[1]])])
             .collect();
-        parts.push((Pose::IDENTITY, SharedShape::convex_hull(&pts)?));
+        parts.push((Pose::IDENTITY, super::hulls::convex_hull(&pts)?));
     }
     Some(SharedShape::compound(parts))
 }

@@ -1,0 +1,80 @@
+//! Convex hulls, computed once per process for each distinct point set.
+//!
+//! Every run builds its world from scratch, and the hand's link and pad-strip hulls were 6 % of
+//! a cylinder run. A hull is a pure function of its points, so a cached one is the same shape
+//! bit for bit. Randomised objects make new point sets, so the cache is bounded.
+
+use rapier3d::prelude::{SharedShape, Vector};
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
+
+/// Distinct point sets kept; the cache is emptied when it would grow beyond this.
+const CAPACITY: usize = 64;
+
+type Cache = Mutex<HashMap<Vec<u32>, Option<SharedShape>>>;
+
+fn cache() -> &'static Cache {
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    CACHE.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The convex hull of `points` (`None` if degenerate), as [`SharedShape::convex_hull`].
+pub(crate) fn convex_hull(points: &[Vector]) -> Option<SharedShape> {
+    let key: Vec<u32> = points
+        .iter()
+        .flat_map(|p| p.to_array().map(f32::to_bits))
+        .collect();
+    // A poisoned lock only means another thread panicked mid-insert; the map is still valid.
+    let mut map = cache().lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(hit) = map.get(&key) {
+        return hit.clone();
+    }
+    let hull = SharedShape::convex_hull(points);
+    if map.len() >= CAPACITY {
+        map.clear();
+    }
+    map.insert(key, hull.clone());
+    hull
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(s: f32) -> Vec<Vector> {
+        (0..8)
+            .map(|i| {
+                Vector::new(
+                    (i & 1) as f32 * s,
+                    (i >> 1 & 1) as f32 * s,
+                    (i >> 2) as f32 * s,
+                )
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_cached_hull_is_the_computed_one() {
+        let pts = cube(2.0);
+        let first = convex_hull(&pts).unwrap_or_else(|| panic!("hull"));
+        let again = convex_hull(&pts).unwrap_or_else(|| panic!("hull"));
+        let fresh = SharedShape::convex_hull(&pts).unwrap_or_else(|| panic!("hull"));
+        let verts = |s: &SharedShape| {
+            s.as_convex_polyhedron()
+                .map(|c| c.points().to_vec())
+                .unwrap_or_default()
+        };
+        assert_eq!(verts(&first), verts(&fresh));
+        assert_eq!(verts(&again), verts(&fresh));
+        // A different point set is a different entry.
+        let other = convex_hull(&cube(3.0)).unwrap_or_else(|| panic!("hull"));
+        assert_ne!(verts(&other), verts(&fresh));
+    }
+
+    #[test]
+    fn a_degenerate_set_has_no_hull_twice() {
+        let flat = [Vector::ZERO, Vector::X, Vector::X * 2.0];
+        assert!(convex_hull(&flat).is_none());
+        assert!(convex_hull(&flat).is_none());
+    }
+}
