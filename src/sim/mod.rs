@@ -45,6 +45,7 @@ mod patch;
 mod pinch;
 mod servo;
 mod skin;
+mod two_curvature;
 mod units;
 mod world;
 

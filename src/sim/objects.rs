@@ -1,9 +1,10 @@
 //! The manipulated object in rapier: its shape (exact primitives, an exact ellipsoid, or a
-//! convex hull for the two-curvature body) and body.
+//! convex hull with a closed-form bounding box for the two-curvature body) and body.
 
 use super::config::{ObjectShape, SimConfig};
 use super::ellipsoid::Ellipsoid;
 use super::geometry::two_curvature_points_mm;
+use super::two_curvature::TwoCurvatureHull;
 use super::world::{BuildError, Units, rpy_deg};
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
@@ -29,13 +30,22 @@ pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape>
             center_distance_mm,
             length_mm,
             facet_deg,
-        } => hull(two_curvature_points_mm(
-            radius_a_mm,
-            radius_b_mm,
-            center_distance_mm,
-            length_mm,
-            facet_deg,
-        )),
+        } => {
+            let hull = hull(two_curvature_points_mm(
+                radius_a_mm,
+                radius_b_mm,
+                center_distance_mm,
+                length_mm,
+                facet_deg,
+            ))?;
+            Some(SharedShape::new(TwoCurvatureHull {
+                hull: hull.as_convex_polyhedron()?.clone(),
+                radius_a: m(radius_a_mm),
+                radius_b: m(radius_b_mm),
+                center_b_z: m(center_distance_mm),
+                half_length: m(0.5 * length_mm),
+            }))
+        }
         ObjectShape::Sphere { radius_mm } => Some(SharedShape::ball(m(radius_mm))),
         ObjectShape::Box { size_mm } => Some(SharedShape::cuboid(
             m(0.5 * size_mm[0]),
