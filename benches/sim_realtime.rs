@@ -1,6 +1,7 @@
 //! Real-time factor of the simulated SDH2: the two-finger cylinder grasp held against gravity,
 //! with a full tactile frame (skin patch model, noise, threshold, 12-bit) produced every
-//! physics step, plus the default 30 frames/s for comparison. Run with
+//! physics step, plus the default 30 frames/s for comparison, and the same hold of an
+//! exact ellipsoid (15 x 25 x 20 mm) at the scenarios' setting. Run with
 //! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
 //! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
 //! simulated s. Also the MuJoCo anchor scene ([`Pinch`] with its default solver settings,
@@ -10,14 +11,22 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::JointVector;
-use sdh2_testbed::sim::{Pinch, PinchOptions, SimConfig, SimHand};
+use sdh2_testbed::sim::{ObjectShape, Pinch, PinchOptions, SimConfig, SimHand};
 use std::hint::black_box;
 use std::time::Instant;
 
 const SIM_CHUNK_S: f64 = 0.1;
 
-fn grasped(dt_s: f64, substeps: usize, frame_rate_hz: f64) -> Option<SimHand> {
+fn grasped(
+    dt_s: f64,
+    substeps: usize,
+    frame_rate_hz: f64,
+    shape: Option<ObjectShape>,
+) -> Option<SimHand> {
     let mut c = SimConfig::default();
+    if let Some(shape) = shape {
+        c.object.shape = shape;
+    }
     c.physics.dt_s = dt_s;
     c.physics.substeps = substeps;
     c.tactile.frame_rate_hz = frame_rate_hz;
@@ -39,26 +48,37 @@ fn bench(c: &mut Criterion) {
         });
     }
     // The scenarios' setting (5 ms x 4) first, then finer ones.
+    let ellipsoid = ObjectShape::Ellipsoid {
+        semi_axes_mm: [15.0, 25.0, 20.0],
+    };
     let cases = [
-        (0.005, 4, false),
-        (0.005, 4, true),
-        (0.002, 4, true),
-        (0.001, 4, true),
-        (0.002, 4, false),
+        (0.005, 4, false, None),
+        (0.005, 4, true, None),
+        (0.002, 4, true, None),
+        (0.001, 4, true, None),
+        (0.002, 4, false, None),
+        (0.005, 4, false, Some(ellipsoid)),
     ];
-    for (dt_s, substeps, every_step) in cases {
+    for (dt_s, substeps, every_step, shape) in cases {
         let rate_hz = if every_step { 1.0 / dt_s } else { 30.0 };
         let frames = if every_step {
             "frames_every_step"
         } else {
             "frames_30hz"
         };
-        let Some(mut hand) = grasped(dt_s, substeps, rate_hz) else {
-            eprintln!("sim_realtime: the grasp failed for dt {dt_s} s, {substeps} substeps");
+        let object = if shape.is_some() {
+            "ellipsoid"
+        } else {
+            "cylinder"
+        };
+        let Some(mut hand) = grasped(dt_s, substeps, rate_hz, shape) else {
+            eprintln!(
+                "sim_realtime: the {object} grasp failed for dt {dt_s} s, {substeps} substeps"
+            );
             continue;
         };
         let name = format!(
-            "cylinder_grasp_0.1s_dt{}ms_{substeps}substeps_{frames}",
+            "{object}_grasp_0.1s_dt{}ms_{substeps}substeps_{frames}",
             dt_s * 1000.0
         );
         c.bench_function(&name, |b| b.iter(|| black_box(hand.advance(SIM_CHUNK_S))));

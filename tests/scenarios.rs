@@ -63,6 +63,25 @@ fn unknown_field_names_the_line() {
     }
 }
 
+/// The ellipsoid is exact since December 2026: a file still giving its former hull's
+/// `facet_deg` is refused with the key named, not silently read.
+#[test]
+fn an_ellipsoid_facet_key_is_refused() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/ellipsoid.toml");
+    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let old = text.replace(
+        "semi_axes_mm = [24.0, 25.0, 30.0] }",
+        "semi_axes_mm = [24.0, 25.0, 30.0], facet_deg = 3.0 }",
+    );
+    assert_ne!(old, text, "the ellipsoid's shape line moved");
+    match parse_scenario(&old, Path::new("old.toml")) {
+        Err(ScenarioError::Parse { message, .. }) => {
+            assert!(message.contains("facet_deg"), "{message}");
+        }
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+}
+
 #[test]
 fn non_finite_and_absurd_values_name_the_field() {
     for (from, to, field) in [
