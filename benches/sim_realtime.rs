@@ -1,7 +1,7 @@
 //! Real-time factor of the simulated SDH2: the two-finger cylinder grasp held against gravity,
 //! with a full tactile frame (skin patch model, noise, threshold, 12-bit) produced every
 //! physics step, plus the default 30 frames/s for comparison, and the same hold of an
-//! exact ellipsoid (15 x 25 x 20 mm) at the scenarios' setting. Run with
+//! exact ellipsoid (semi-axes 15 x 25 x 20 mm) at the scenarios' setting. Run with
 //! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
 //! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
 //! simulated s. Also the MuJoCo anchor scene ([`Pinch`] with its default solver settings,

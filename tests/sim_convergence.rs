@@ -8,9 +8,9 @@
 //!
 //! It fails when the finest setting slips a millimetre, or when a setting whose solver
 //! substep is 1.25 ms or less (the scenarios run 5 ms x 4) slips a millimetre, moves the
-//! tactile barycentre by 0.1 mm from the reference's or from the truth by 0.5 mm on the flat
-//! part or 0.75 mm on the arc, or changes the cylinder experiment's outcome. Coarser substeps
-//! are printed, not asserted.
+//! tactile barycentre by 0.1 mm from the reference's or from the truth by 0.1 mm on the flat
+//! part or on the arc, or changes the cylinder experiment's outcome. Coarser substeps are
+//! printed, not asserted.
 
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::cli::bench::run_on_sim;
@@ -157,13 +157,13 @@ fn solver_settings_converge() {
         );
         rows.push((dt, sub, slip, flat, arc, stop, drop, held));
     }
-    // Measured (2026-12-17, axis drives keeping their damping at the current limit): slip over
-    // the 5 s hold 0.34 mm at 0.5 ms x 4, 0.06-0.46 mm for every setting with substeps of
-    // 1.25 ms or less (0.32 mm at 5 ms x 4), 2.3 mm at 2 ms x 1, and the object lost at
-    // 5 ms x 2. The barycentre error is the same at every setting, so not the step's: flat
-    // +0.00 mm, arc -0.53..-0.59 mm (under 0.15 mm before the axis drives and pad strips; the
-    // cause is not found). This covers the default cylinder only: near the edge of a
-    // campaign an outcome can also move with dt itself (README, "Performance").
+    // Measured (2026-12-17, skin compressed along its own normal): slip over the 5 s hold
+    // 0.34 mm at 0.5 ms x 4, 0.06-0.46 mm for every setting with substeps of 1.25 ms or less
+    // (0.32 mm at 5 ms x 4), 2.3 mm at 2 ms x 1, and the object lost at 5 ms x 2. The
+    // barycentre error is within 0.012 mm of the truth at every setting, flat and arc (the
+    // arc's was -0.53..-0.59 mm while the skin moved with the pad plate along the link's x).
+    // This covers the default cylinder only: near the edge of a campaign an outcome can also
+    // move with dt itself (README, "Performance").
     let reference = rows[0].clone();
     assert!(reference.2 < 1.0, "reference slip {} mm", reference.2);
     for row in &rows {
@@ -176,9 +176,8 @@ fn solver_settings_converge() {
             (flat - reference.3).abs() < 0.1 && (arc - reference.4).abs() < 0.1,
             "barycentre moved with the step {row:?}"
         );
-        // The flat part as accurate as ever; the arc's offset (see above) within 0.75 mm, a
-        // fifth of a 3.4 mm texel.
-        assert!(flat.abs() < 0.5 && arc.abs() < 0.75, "barycentre {row:?}");
+        // Both parts within 0.1 mm, a thirtieth of a 3.4 mm texel.
+        assert!(flat.abs() < 0.1 && arc.abs() < 0.1, "barycentre {row:?}");
         assert!(held && stop == reference.5, "cylinder run {row:?}");
         assert!(drop > 0.9, "cylinder Qc drop {row:?}");
     }

@@ -11,18 +11,44 @@ use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::sim::{ObjectShape, SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, TEXEL_MM, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Signed distance-like measure of a point (mm, object frame) to the ellipsoid `semi`:
-/// (|q/A| - 1) times the smallest semi-axis, negative inside; its minimum along the pad is
-/// where the ellipsoid reaches deepest.
-fn ellipsoid_depth(semi: [f64; 3], q: [f64; 3]) -> f64 {
-    let k = (0..3).map(|i| (q[i] / semi[i]).powi(2)).sum::<f64>().sqrt();
-    (k - 1.0) * semi.iter().cloned().fold(f64::MAX, f64::min)
+/// Exact signed distance (mm, negative inside) of a point `q` (object frame) to the
+/// ellipsoid `semi`. The closest surface point is `q_i a_i^2 / (a_i^2 + t)` for the root t of
+/// `sum (a_i q_i / (a_i^2 + t))^2 = 1`, which decreases in t: t > 0 outside, between
+/// `-min a_i^2` (over the axes where q_i != 0) and 0 inside. Bisection.
+fn ellipsoid_sdf(semi: [f64; 3], q: [f64; 3]) -> f64 {
+    let f = |t: f64| {
+        (0..3)
+            .map(|i| (semi[i] * q[i] / (semi[i] * semi[i] + t)).powi(2))
+            .sum::<f64>()
+            - 1.0
+    };
+    let inside = f(0.0) < 0.0;
+    let (mut lo, mut hi) = if inside {
+        let amin = (0..3)
+            .filter(|&i| q[i] != 0.0)
+            .map(|i| semi[i] * semi[i])
+            .fold(f64::INFINITY, f64::min);
+        (-amin, 0.0)
+    } else {
+        let r = (0..3).map(|i| (semi[i] * q[i]).powi(2)).sum::<f64>().sqrt();
+        (0.0, r)
+    };
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 { lo = mid } else { hi = mid }
+    }
+    let t = 0.5 * (lo + hi);
+    let d = (0..3)
+        .map(|i| (q[i] - q[i] * semi[i] * semi[i] / (semi[i] * semi[i] + t)).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    if inside { -d } else { d }
 }
 
 /// The (read, true) cgx pairs, one per tactile frame in contact, while the fixture pitches
@@ -78,7 +104,7 @@ fn trace() -> Vec<(f64, f64)> {
                 let depth = |s: f64| {
                     fk(Finger::F1, p1, d1, s).map_or(f64::INFINITY, |t| {
                         let (x, z) = (t.point.x - centre.x, t.point.y - centre.y);
-                        ellipsoid_depth(semi, [cs * x - sn * z, 0.0, sn * x + cs * z])
+                        ellipsoid_sdf(semi, [cs * x - sn * z, 0.0, sn * x + cs * z])
                     })
                 };
                 let truth = (0..=5000)
@@ -115,6 +141,17 @@ fn max_step(t: &[f64]) -> f64 {
 
 #[test]
 fn the_barycenter_follows_the_rolling_contact_on_an_exact_ellipsoid() {
+    // The truth's distance: exact on the axes, inside and out, and off them.
+    let semi = [15.0, 25.0, 20.0];
+    assert!((ellipsoid_sdf(semi, [16.0, 0.0, 0.0]) - 1.0).abs() < 1e-9);
+    assert!((ellipsoid_sdf(semi, [0.0, 0.0, 19.0]) + 1.0).abs() < 1e-9);
+    assert!((ellipsoid_sdf(semi, [14.0, 0.0, 0.0]) + 1.0).abs() < 1e-9);
+    // A point 2 mm out along the normal at (15 cos 0.5, 0, 20 sin 0.5).
+    let (x, z) = (15.0 * 0.5f64.cos(), 20.0 * 0.5f64.sin());
+    let n = [x / 225.0, 0.0, z / 400.0];
+    let len = (n[0] * n[0] + n[2] * n[2]).sqrt();
+    let out = [x + 2.0 * n[0] / len, 0.0, z + 2.0 * n[2] / len];
+    assert!((ellipsoid_sdf(semi, out) - 2.0).abs() < 1e-9);
     let pairs = trace();
     let read: Vec<f64> = pairs.iter().map(|p| p.0).collect();
     let truth: Vec<f64> = pairs.iter().map(|p| p.1).collect();
@@ -139,8 +176,8 @@ fn the_barycenter_follows_the_rolling_contact_on_an_exact_ellipsoid() {
         max_step(&read)
     );
     assert!(roughness(&read) < 0.3, "{} off a line", roughness(&read));
-    // Where the geometry says, within a third of a texel, and rolling as far.
-    assert!(worst < TEXEL_MM / 3.0, "read {read:?}, true {truth:?}");
+    // Where the geometry says (0.15 mm measured), and rolling as far.
+    assert!(worst < 0.3, "read {read:?}, true {truth:?}");
     assert!(
         (span(&read) - span(&truth)).abs() < 0.3,
         "rolls {} mm, the geometry says {} mm",

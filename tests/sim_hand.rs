@@ -171,8 +171,10 @@ fn barycenter_within_one_texel_on_the_flat_part() {
         (truth - 8.0).abs() < 0.5,
         "the fixture touches at cgx {truth}"
     );
+    // A twentieth of a texel: the skin is compressed along its own normal (on the arc the
+    // pad plate's travel along the link's x put it 0.5 mm short before).
     assert!(
-        (cgx - truth).abs() < TEXEL_MM,
+        (cgx - truth).abs() < TEXEL_MM / 20.0,
         "read {cgx} mm, contact at {truth} mm"
     );
     assert!(solver > 0.5, "solver force {solver} N");
@@ -191,8 +193,10 @@ fn barycenter_within_one_texel_on_the_arc_part() {
         (truth - 30.0).abs() < 2.0,
         "the fixture touches at cgx {truth}"
     );
+    // A twentieth of a texel: the skin is compressed along its own normal (on the arc the
+    // pad plate's travel along the link's x put it 0.5 mm short before).
     assert!(
-        (cgx - truth).abs() < TEXEL_MM,
+        (cgx - truth).abs() < TEXEL_MM / 20.0,
         "read {cgx} mm, contact at {truth} mm"
     );
     assert!(solver > 0.5, "solver force {solver} N");

@@ -4,8 +4,12 @@
 //!
 //! The ellipsoid is `{A u : |u| <= 1}` with `A = diag(a, b, c)`, so its support point toward
 //! `d` is `A² d / |A d|`. It offers parry a polygonal feature map whose features are empty: a
-//! smooth convex body touches a face in one point, which parry's convex-convex manifold then
-//! takes from GJK/EPA, as it does for a ball.
+//! smooth convex body touches a face in one point, which parry's convex-convex manifold
+//! (`contact_manifold_pfm_pfm`) adds from GJK/EPA after clipping the two features.
+//!
+//! Limitation: parry's half-space and triangle-mesh manifolds take their points from the
+//! support features alone, so against a `HalfSpace` (or a trimesh whose normal constraints
+//! bend the normal) this shape gets no contact. The hand world has neither.
 
 use rapier3d::parry::bounding_volume::details::{local_support_map_aabb, support_map_aabb};
 use rapier3d::parry::bounding_volume::{Aabb, BoundingSphere};
@@ -66,7 +70,8 @@ impl PointQuery for Ellipsoid {
             return if solid {
                 PointProjection::new(true, pt)
             } else {
-                // Inside, onto the boundary: EPA on the support map (not used by the contacts).
+                // Inside, onto the boundary: EPA on the support map, to 0.5 % of the size
+                // (used by ball-ellipsoid contacts, which the hand world does not have).
                 local_point_projection_on_support_map(self, &mut VoronoiSimplex::new(), pt, false)
             };
         }
@@ -159,6 +164,16 @@ impl Shape for Ellipsoid {
         std::f32::consts::FRAC_PI_2
     }
 
+    fn feature_normal_at_point(
+        &self,
+        _part_id: u32,
+        _feature: FeatureId,
+        point: Vector,
+    ) -> Option<Vector> {
+        // The gradient of |p / A|^2.
+        (point / (self.semi_axes * self.semi_axes)).try_normalize()
+    }
+
     fn as_support_map(&self) -> Option<&dyn SupportMap> {
         Some(self as &dyn SupportMap)
     }
@@ -230,6 +245,29 @@ mod tests {
                 .max_element()
                 < 1e-4
         );
+    }
+
+    #[test]
+    fn an_inside_point_projects_onto_itself_when_solid() {
+        let p = Vector::new(3.0, -4.0, 5.0);
+        let proj = e().project_local_point(p, true);
+        assert!(proj.is_inside);
+        assert_eq!(proj.point, p);
+    }
+
+    #[test]
+    fn the_feature_normal_is_the_surface_normal() {
+        let e = e();
+        let n = e
+            .feature_normal_at_point(0, FeatureId::Face(0), Vector::new(0.0, 0.0, 25.0))
+            .unwrap_or_else(|| panic!("normal"));
+        assert!((n - Vector::Z).length() < 1e-6);
+        // On the surface point that supports direction d, the normal is d.
+        let d = Vector::new(1.0, 2.0, -0.5).normalize();
+        let n = e
+            .feature_normal_at_point(0, FeatureId::Face(0), e.local_support_point(d))
+            .unwrap_or_else(|| panic!("normal"));
+        assert!((n - d).length() < 1e-5, "{n:?} vs {d:?}");
     }
 
     proptest! {

@@ -16,7 +16,7 @@ use crate::backend::{
 };
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::tactile::{MatrixLayout, TactileFrame};
-use nalgebra::Point3;
+use nalgebra::{Point3, Vector3};
 use rapier3d::prelude::{RigidBodyType, Vector};
 use thiserror::Error;
 
@@ -297,7 +297,26 @@ impl SimHand {
                     let cgx = pad_coordinates(layout.part, [p.x, p.y, p.z]).cgx_mm;
                     (lo, hi) = (lo.min(cgx), hi.max(cgx));
                 }
-                let to_object = obj * pose;
+                // The compressed skin: the rest surface moved in along its own normals by
+                // the pad's travel along the contact normal, d = x (n_c . x_link). The
+                // physics moves the pad as a plate along x_link, which on the arc would put
+                // the patch R x sin(a) / (R + r) short of where an elastomer compressed
+                // along its normal is pressed (0.5 mm at 30 deg, 2.4 mm compression).
+                let link = self.world.link_pose_mm(pad.link).unwrap_or(pose);
+                let normal = self
+                    .contacts
+                    .iter()
+                    .filter(|c| c.pad == pi && c.force_n > 0.0)
+                    .map(|c| {
+                        let n = c.normal;
+                        Vector3::new(f64::from(n.x), f64::from(n.y), f64::from(n.z)) * c.force_n
+                    })
+                    .sum::<Vector3<f64>>();
+                let along = (link.rotation.inverse() * normal)
+                    .try_normalize(1e-12)
+                    .map_or(1.0, |n| n.x.max(0.0));
+                let d = self.world.pad_compression_mm(pi) * along;
+                let to_object = obj * link;
                 let shape = &self.config.object.shape;
                 let reach = SKIN_SEARCH_MM;
                 self.weights.clear();
@@ -308,7 +327,9 @@ impl SimHand {
                     if !near {
                         return 0.0;
                     }
-                    let q = to_object * Point3::from(t.link_mm);
+                    let [px, py, pz] = t.link_mm;
+                    let [nx, ny, nz] = t.normal_link;
+                    let q = to_object * Point3::new(px - d * nx, py - d * ny, pz - d * nz);
                     (depth - object_sdf_mm(shape, [q.x, q.y, q.z])).max(0.0)
                 }));
                 let total: f64 = self.weights.iter().sum();

@@ -25,11 +25,14 @@ pub(crate) fn convex_hull(points: &[Vector]) -> Option<SharedShape> {
         .flat_map(|p| p.to_array().map(f32::to_bits))
         .collect();
     // A poisoned lock only means another thread panicked mid-insert; the map is still valid.
-    let mut map = cache().lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(hit) = map.get(&key) {
+    let lock = || cache().lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(hit) = lock().get(&key) {
         return hit.clone();
     }
+    // Computed outside the lock, so that parallel runs do not wait on each other; two
+    // threads computing the same hull insert equal shapes.
     let hull = SharedShape::convex_hull(points);
+    let mut map = lock();
     if map.len() >= CAPACITY {
         map.clear();
     }
@@ -69,6 +72,22 @@ mod tests {
         // A different point set is a different entry.
         let other = convex_hull(&cube(3.0)).unwrap_or_else(|| panic!("hull"));
         assert_ne!(verts(&other), verts(&fresh));
+    }
+
+    #[test]
+    fn a_full_cache_is_emptied_and_still_answers() {
+        let first = cube(10.0);
+        let want = SharedShape::convex_hull(&first).unwrap_or_else(|| panic!("hull"));
+        let _ = convex_hull(&first);
+        for k in 0..CAPACITY + 1 {
+            let _ = convex_hull(&cube(20.0 + k as f32));
+        }
+        assert!(cache().lock().map_or(0, |m| m.len()) <= CAPACITY);
+        let again = convex_hull(&first).unwrap_or_else(|| panic!("hull"));
+        assert_eq!(
+            again.as_convex_polyhedron().map(|c| c.points().to_vec()),
+            want.as_convex_polyhedron().map(|c| c.points().to_vec())
+        );
     }
 
     #[test]

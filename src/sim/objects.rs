@@ -238,7 +238,8 @@ mod tests {
                     }
                     let pose = Isometry3::from_parts(at(0.5 * (lo + hi)), rot);
                     let got = manifold_distance_mm(u, &pad, &shape, &pose);
-                    if !got.is_some_and(|d| (d - gap).abs() < 0.15) {
+                    // The sampled truth is good to 0.0001 mm (0.3 deg apart on 30 mm).
+                    if !got.is_some_and(|d| (d - gap).abs() < 0.01) {
                         wrong.push((k, rot_deg, gap, got));
                     }
                 }

@@ -47,6 +47,18 @@ fn surface_link_mm(part: PadPart, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> 
     }
 }
 
+/// Outward unit normal of the pad surface at `cgx_mm`, link frame: +x on the proximal pad
+/// and the fingertip's flat, radial on its arc.
+fn surface_normal_link(part: PadPart, cgx_mm: f64) -> [f64; 3] {
+    match part {
+        PadPart::Distal if cgx_mm >= FLAT_LENGTH_MM => {
+            let t = (cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM;
+            [t.cos(), 0.0, t.sin()]
+        }
+        _ => [1.0, 0.0, 0.0],
+    }
+}
+
 /// Sub-samples of the skin per texel along the pad (`cgx`) and across it (`cgy`).
 const SUB_X: usize = 4;
 const SUB_Y: usize = 2;
@@ -60,6 +72,8 @@ pub(crate) struct SkinSample {
     pub cgy_mm: f64,
     /// Point on the pad surface, link frame, mm.
     pub link_mm: [f64; 3],
+    /// Outward unit normal of the pad surface there, link frame.
+    pub normal_link: [f64; 3],
     /// The four texels around the sample with their bilinear weights; `None` for a virtual
     /// or masked texel (its share is lost, as it would be off the real sensor).
     pub targets: [(Option<usize>, f64); 4],
@@ -104,6 +118,7 @@ pub(crate) fn skin_samples(m: &MatrixLayout) -> Vec<SkinSample> {
                 cgx_mm: cgx,
                 cgy_mm: cgy,
                 link_mm,
+                normal_link: surface_normal_link(m.part, cgx),
                 targets,
             });
         }
@@ -189,6 +204,30 @@ fn two_circle_hull_sdf(x: f64, z: f64, ra: f64, rb: f64, h: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::sim::geometry::PAD_HALF_WIDTH_MM;
+
+    /// Each sample's normal is perpendicular to the surface: a neighbour along the pad lies
+    /// in the tangent plane to second order (the arc's sagitta, 0.1 mm^2 / 120 mm here).
+    #[test]
+    fn sample_normals_are_unit_and_perpendicular_to_the_surface() {
+        for part in [PadPart::Proximal, PadPart::Distal] {
+            for k in 0..160 {
+                let cgx = f64::from(k) * 0.4;
+                let (Some(p), Some(q)) = (
+                    surface_link_mm(part, cgx, 0.0),
+                    surface_link_mm(part, cgx + 0.01, 0.0),
+                ) else {
+                    continue;
+                };
+                let n = surface_normal_link(part, cgx);
+                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                assert!((len - 1.0).abs() < 1e-12);
+                let dot: f64 = (0..3).map(|i| (q[i] - p[i]) * n[i]).sum();
+                assert!(dot.abs() < 1e-5, "{part:?} at cgx {cgx}: {dot}");
+                // Outward: away from the arc's centre, +x on the flats.
+                assert!(n[0] > 0.0, "{part:?} at cgx {cgx}: {n:?}");
+            }
+        }
+    }
 
     #[test]
     fn distances_of_simple_points() {

@@ -4,7 +4,7 @@
 //! so for the object against each fingertip pad's compound on every step: 16 % of a
 //! two-curvature run. The hull's vertices lie on the two circles at the prism's two ends, so
 //! the box of the exact shape (two discs swept along y) contains the hull's and exceeds it by
-//! at most `r (1 - cos(facet / 2))` (0.009 mm at 3 deg on a 26 mm circle). Everything else
+//! at most `max(ra, rb) (1 - cos(facet / 2))` (0.009 mm at 3 deg on the 26 mm circle). Everything else
 //! (support map, polygonal features, queries, mass) is the polyhedron's own, so contacts are
 //! the hull's.
 
