@@ -10,7 +10,7 @@ use crate::hand::NUM_AXES;
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 
 /// A rapier (f32) vector as f64, same unit.
-fn f64_vector(v: rapier3d::prelude::Vector) -> Vector3<f64> {
+pub(crate) fn f64_vector(v: rapier3d::prelude::Vector) -> Vector3<f64> {
     Vector3::new(f64::from(v.x), f64::from(v.y), f64::from(v.z))
 }
 

@@ -1,6 +1,7 @@
 //! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
 //! recordings (link poses, object pose, ground-truth solver contacts, visual shapes).
 
+use super::chain::f64_vector;
 use super::config::{ObjectShape, PatchModelKind, SimConfig, SimConfigError};
 use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
@@ -307,10 +308,7 @@ impl SimHand {
                     .contacts
                     .iter()
                     .filter(|c| c.pad == pi && c.force_n > 0.0)
-                    .map(|c| {
-                        let n = c.normal;
-                        Vector3::new(f64::from(n.x), f64::from(n.y), f64::from(n.z)) * c.force_n
-                    })
+                    .map(|c| f64_vector(c.normal) * c.force_n)
                     .sum::<Vector3<f64>>();
                 let along = (link.rotation.inverse() * normal)
                     .try_normalize(1e-12)

@@ -26,36 +26,33 @@ use crate::tactile::{CELLS_X, MatrixLayout};
 const BORDER_TEXELS: isize = 2;
 
 /// Point of the pad surface at pad coordinates, extended beyond the sensing area (flat
-/// continuation before cgx = 0, the arc up to the tip). `None` past the fingertip's tip.
-fn surface_link_mm(part: PadPart, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> {
+/// continuation before cgx = 0, the arc up to the tip), and the surface's outward unit normal
+/// there (+x on the proximal pad and the fingertip's flat, radial on its arc); link frame.
+/// `None` past the fingertip's tip.
+fn surface_link_mm(part: PadPart, cgx_mm: f64, cgy_mm: f64) -> Option<([f64; 3], [f64; 3])> {
+    let flat_normal = [1.0, 0.0, 0.0];
     match part {
-        PadPart::Proximal => Some([PROXIMAL_PAD_X_MM, cgy_mm, PROXIMAL_PAD_START_Z_MM + cgx_mm]),
+        PadPart::Proximal => Some((
+            [PROXIMAL_PAD_X_MM, cgy_mm, PROXIMAL_PAD_START_Z_MM + cgx_mm],
+            flat_normal,
+        )),
         PadPart::Distal => {
             if cgx_mm < FLAT_LENGTH_MM {
-                Some([FLAT_Y3, cgy_mm, FLAT_START_X3 + cgx_mm])
+                Some(([FLAT_Y3, cgy_mm, FLAT_START_X3 + cgx_mm], flat_normal))
             } else if cgx_mm <= CGX_MAX_MM {
-                let t = (cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM;
-                Some([
-                    ARC_CENTER_Y3 + ARC_RADIUS_MM * t.cos(),
-                    cgy_mm,
-                    ARC_CENTER_X3 + ARC_RADIUS_MM * t.sin(),
-                ])
+                let (sin, cos) = ((cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM).sin_cos();
+                Some((
+                    [
+                        ARC_CENTER_Y3 + ARC_RADIUS_MM * cos,
+                        cgy_mm,
+                        ARC_CENTER_X3 + ARC_RADIUS_MM * sin,
+                    ],
+                    [cos, 0.0, sin],
+                ))
             } else {
                 None
             }
         }
-    }
-}
-
-/// Outward unit normal of the pad surface at `cgx_mm`, link frame: +x on the proximal pad
-/// and the fingertip's flat, radial on its arc.
-fn surface_normal_link(part: PadPart, cgx_mm: f64) -> [f64; 3] {
-    match part {
-        PadPart::Distal if cgx_mm >= FLAT_LENGTH_MM => {
-            let t = (cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM;
-            [t.cos(), 0.0, t.sin()]
-        }
-        _ => [1.0, 0.0, 0.0],
     }
 }
 
@@ -100,7 +97,7 @@ pub(crate) fn skin_samples(m: &MatrixLayout) -> Vec<SkinSample> {
         for j in 0..=n_cols {
             let u_col = -0.5 + j as f64 / SUB_Y as f64;
             let (cgx, cgy) = (m.row_cgx_mm(u_row), MatrixLayout::col_cgy_mm(u_col));
-            let Some(link_mm) = surface_link_mm(m.part, cgx, cgy) else {
+            let Some((link_mm, normal_link)) = surface_link_mm(m.part, cgx, cgy) else {
                 continue;
             };
             let (r0, c0) = (u_row.floor(), u_col.floor());
@@ -118,7 +115,7 @@ pub(crate) fn skin_samples(m: &MatrixLayout) -> Vec<SkinSample> {
                 cgx_mm: cgx,
                 cgy_mm: cgy,
                 link_mm,
-                normal_link: surface_normal_link(m.part, cgx),
+                normal_link,
                 targets,
             });
         }
@@ -212,13 +209,12 @@ mod tests {
         for part in [PadPart::Proximal, PadPart::Distal] {
             for k in 0..160 {
                 let cgx = f64::from(k) * 0.4;
-                let (Some(p), Some(q)) = (
+                let (Some((p, n)), Some((q, _))) = (
                     surface_link_mm(part, cgx, 0.0),
                     surface_link_mm(part, cgx + 0.01, 0.0),
                 ) else {
                     continue;
                 };
-                let n = surface_normal_link(part, cgx);
                 let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 assert!((len - 1.0).abs() < 1e-12);
                 let dot: f64 = (0..3).map(|i| (q[i] - p[i]) * n[i]).sum();
