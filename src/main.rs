@@ -52,9 +52,12 @@ fn main() -> ExitCode {
             Err(err) => {
                 eprintln!("sdh2 emulate: {err}");
                 use sdh2_testbed::emulator::EmulatorError;
+                use sdh2_testbed::record::mcap::McapExportError;
                 let bad_input = matches!(
                     err,
-                    EmulatorError::Config { .. } | EmulatorError::Scenario(_)
+                    EmulatorError::Config { .. }
+                        | EmulatorError::Scenario(_)
+                        | EmulatorError::Mcap(McapExportError::Create { .. })
                 );
                 ExitCode::from(if bad_input {
                     cli::EXIT_BAD_INPUT

@@ -2,6 +2,7 @@
 //! steps, and the scene description of a scenario.
 
 use crate::controller::StepRecord;
+use crate::record::mcap::{McapExportError, McapRecorder};
 use crate::record::{ObjectVisual, RecordError, Recorder, SceneSetup, TickSample};
 use crate::runner::{RunObserver, TickInfo};
 use crate::scenario::Scenario;
@@ -101,5 +102,47 @@ impl RunObserver for RecordingObserver<'_> {
     fn on_step(&mut self, step: &StepRecord) {
         let r = self.recorder.log_step(step);
         self.keep(r);
+    }
+}
+
+/// Forwards a run to an MCAP export; keeps the first error (the run goes on, the error is
+/// reported at the end).
+pub struct McapObserver<'a> {
+    recorder: &'a mut McapRecorder,
+    /// The first error, if any.
+    pub error: Option<McapExportError>,
+}
+
+impl<'a> McapObserver<'a> {
+    /// Observe into `recorder`.
+    pub fn new(recorder: &'a mut McapRecorder) -> Self {
+        McapObserver {
+            recorder,
+            error: None,
+        }
+    }
+}
+
+impl RunObserver for McapObserver<'_> {
+    fn on_tick(&mut self, t: &TickInfo<'_>) {
+        if self.error.is_some() {
+            return;
+        }
+        let sample = TickSample {
+            sim_time_s: t.time_s,
+            joints: *t.joints,
+            targets: *t.targets,
+            frame: t.frame,
+            pads: t.pads,
+            object: t.object,
+            solver_contacts: t.ground_truth,
+        };
+        if let Err(e) = self.recorder.log_tick(&sample) {
+            self.error = Some(e);
+        }
+    }
+
+    fn on_step(&mut self, step: &StepRecord) {
+        self.recorder.log_step(step);
     }
 }

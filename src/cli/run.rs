@@ -1,10 +1,11 @@
 //! `sdh2 run`: one scenario, headless, on the simulator or the real hand.
 
-use super::recording::{self, RecordingObserver};
+use super::recording::{self, McapObserver, RecordingObserver};
 use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
 use crate::backend::BackendKind;
 use crate::hw::HardwareArgs;
 use crate::record::Recorder;
+use crate::record::mcap::McapRecorder;
 use crate::runner::{ProgressObserver, RunSummary, run};
 use crate::scenario::Scenario;
 use clap::Args;
@@ -36,6 +37,10 @@ pub struct RunArgs {
     /// Rerun recording (rerun's own flags; with none of them nothing is recorded).
     #[command(flatten, next_help_heading = "Rerun recording")]
     pub rerun: crate::record::RerunArgs,
+    /// Also write the run as an MCAP file with ROS 2 message types (the schunk_sdh node's
+    /// topics, `/tf`, the testbed's `/sdh2/...`), stamped on the run's clock.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub mcap: Option<PathBuf>,
 }
 
 /// A failure of `sdh2 run` with the exit status it maps to.
@@ -92,28 +97,29 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         r.log_setup(&recording::scene(&scenario))
             .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
     }
+    let mut mcap = match &args.mcap {
+        Some(p) => Some(
+            McapRecorder::create(p, &recording::urdf_path())
+                .map_err(|e| RunCommandError::BadInput(e.to_string()))?,
+        ),
+        None => None,
+    };
     let (mut backend, extraction) =
         super::backends::open_backend(&scenario, seed, hw_config.as_ref())
             .map_err(RunCommandError::Backend)?;
     let mut progress =
         ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
-    let (outcome, record_error) = match recorder.as_mut() {
-        Some(r) => {
-            let mut rec = RecordingObserver::new(r);
-            let outcome = run(
-                &scenario,
-                &mut backend,
-                &extraction,
-                &mut (&mut progress, &mut rec),
-                &cancel,
-            );
-            (outcome, rec.error)
-        }
-        None => (
-            run(&scenario, &mut backend, &extraction, &mut progress, &cancel),
-            None,
-        ),
-    };
+    let mut rec = recorder.as_mut().map(RecordingObserver::new);
+    let mut mcap_observer = mcap.as_mut().map(McapObserver::new);
+    let outcome = run(
+        &scenario,
+        &mut backend,
+        &extraction,
+        &mut (&mut progress, (&mut rec, &mut mcap_observer)),
+        &cancel,
+    );
+    let record_error = rec.and_then(|r| r.error);
+    let mcap_error = mcap_observer.and_then(|m| m.error);
     let outcome =
         outcome.map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
     if let Some(e) = record_error {
@@ -125,6 +131,13 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         r.finish()
             .map_err(|e| RunCommandError::Backend(format!("rerun: {e}")))?;
     }
+    // The MCAP file's failure is reported after the summary, so that the run's result is
+    // never lost with it.
+    let mcap_result = match (mcap_error, mcap) {
+        (Some(e), _) => Err(e),
+        (None, Some(m)) => m.finish().map(Some),
+        (None, None) => Ok(None),
+    };
     let summary = RunSummary::new(&scenario, kind.name(), seed, &outcome);
     print!("{}", summary.human());
     if let (Some(path), Some(file)) = (&args.summary, summary_file.as_mut()) {
@@ -139,6 +152,20 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         for f in files {
             println!("  figure: {}", f.display());
         }
+    }
+    match mcap_result {
+        Err(e) => {
+            return Err(RunCommandError::Backend(format!(
+                "the MCAP export is incomplete: {e}"
+            )));
+        }
+        Ok(Some(counts)) => {
+            if let Some(p) = &args.mcap {
+                let n: u64 = counts.values().sum();
+                println!("  mcap: {} ({n} messages)", p.display());
+            }
+        }
+        Ok(None) => {}
     }
     Ok(if summary.expected_met {
         EXIT_OK

@@ -112,6 +112,11 @@ impl VirtualSdh {
         *self = fresh;
     }
 
+    /// The joint targets the clients have set, deg.
+    pub fn targets_deg(&self) -> [f64; NUM_AXES] {
+        self.targets_deg
+    }
+
     /// The simulated hand.
     pub fn hand(&self) -> &dyn HandBackend {
         self.hand.as_ref()

@@ -23,12 +23,16 @@ pub use firmware::{
 pub use kinematic::KinematicHand;
 pub use report::{CommandRecord, EmulatorReport, MAX_LOGGED, OutOfLimit};
 pub use server::{
-    EmulatorConfig, EmulatorHandle, HandFactory, PtyPaths, spawn, spawn_with_factory,
+    EmulatorConfig, EmulatorHandle, HandFactory, PtyPaths, ServedState, spawn, spawn_with_factory,
 };
 pub use tactile::{PRESENCE_QUERY, PUSH_PERIOD_S};
 
 use crate::backend::HandBackend;
 use crate::hand::JointVector;
+use crate::hand::{Finger, PadPart};
+use crate::record::TickSample;
+use crate::record::mcap::McapRecorder;
+use crate::tactile::{ContactExtraction, MatrixLayout, extract_contact};
 use clap::Args;
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -91,6 +95,10 @@ pub struct EmulateArgs {
     /// Stop after this many seconds (default: run until Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration_s: Option<f64>,
+    /// Record what the virtual hand serves (joints, tactile frames, `/tf`) as an MCAP file
+    /// with ROS 2 message types, every 10 ms of its clock, stamped on that clock.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub mcap: Option<PathBuf>,
 }
 
 /// Why the emulator could not start.
@@ -121,6 +129,9 @@ pub enum EmulatorError {
     /// The scenario could not be loaded.
     #[error(transparent)]
     Scenario(#[from] crate::scenario::ScenarioError),
+    /// The MCAP file could not be created (bad input) or written.
+    #[error(transparent)]
+    Mcap(#[from] crate::record::mcap::McapExportError),
     /// A controller did not answer the start-up probe.
     #[error("the virtual {device} on {addr} does not answer: {detail}")]
     NotAnswering {
@@ -162,6 +173,7 @@ impl EmulateArgs {
             time_scale: 1.0,
             encoder_error_deg: 0.0,
             duration_s: None,
+            mcap: None,
         }
     }
 
@@ -247,6 +259,14 @@ fn hand_from(
 /// `sdh2 emulate`: serve until Ctrl-C (or `--duration-s`), then print the report summary.
 pub fn run(args: &EmulateArgs) -> Result<(), EmulatorError> {
     let config = args.config()?;
+    // Created before anything is served, so that a bad path costs nothing.
+    let mut mcap = match &args.mcap {
+        Some(p) => Some(McapRecorder::create(
+            p,
+            &crate::cli::recording::urdf_path(),
+        )?),
+        None => None,
+    };
     let handle = spawn_with_factory(config, args.hand_factory()?)?;
     if args.boot_delay_s > 0.0 {
         println!(
@@ -272,16 +292,74 @@ pub fn run(args: &EmulateArgs) -> Result<(), EmulatorError> {
     let _ = ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::Relaxed));
     let start = Instant::now();
     let limit = args.duration_s.map(Duration::from_secs_f64);
+    let mut last_slot = None;
+    let mut mcap_error = None;
+    let mut result = Ok(());
     while !stop.load(std::sync::atomic::Ordering::Relaxed)
         && limit.is_none_or(|l| start.elapsed() < l)
     {
         if let Some(e) = handle.sim_error() {
-            return Err(EmulatorError::Simulation { detail: e });
+            result = Err(EmulatorError::Simulation { detail: e });
+            break;
         }
-        std::thread::sleep(Duration::from_millis(50));
+        match mcap.as_mut() {
+            Some(m) if mcap_error.is_none() => {
+                if let Err(e) = record_served(&handle, m, &mut last_slot) {
+                    mcap_error = Some(e);
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            _ => std::thread::sleep(Duration::from_millis(50)),
+        }
     }
     let report = handle.shutdown();
     print_summary(&report);
+    // The recording is closed (or its failure reported) after the report is printed.
+    if let Some(e) = mcap_error {
+        return Err(e);
+    }
+    if let Some(m) = mcap {
+        let counts = m.finish()?;
+        if let Some(p) = &args.mcap {
+            let n: u64 = counts.values().sum();
+            println!("mcap: {} ({n} messages)", p.display());
+        }
+    }
+    result
+}
+
+/// MCAP sampling period of `sdh2 emulate --mcap`, s of the emulator's clock.
+const MCAP_PERIOD_S: f64 = 0.01;
+
+/// Log the served state once per `MCAP_PERIOD_S` slot of the emulator's clock (the first
+/// poll in a slot not logged yet).
+fn record_served(
+    handle: &EmulatorHandle,
+    m: &mut McapRecorder,
+    last_slot: &mut Option<u64>,
+) -> Result<(), EmulatorError> {
+    let slot = |t: f64| (t / MCAP_PERIOD_S + 1e-6).floor() as u64;
+    if last_slot.is_some_and(|l| slot(handle.time_s()) <= l) {
+        return Ok(());
+    }
+    let s = handle.served().map_err(|e| EmulatorError::Simulation {
+        detail: e.to_string(),
+    })?;
+    *last_slot = Some(slot(s.time_s));
+    let extraction = ContactExtraction::default();
+    let pads = Finger::BOTH.map(|f| match MatrixLayout::of(f.matrix(PadPart::Distal)) {
+        Some(layout) => extract_contact(&s.frame, &layout, &extraction),
+        None => unreachable!("fingertip matrices 1 and 5 exist"),
+    });
+    m.log_tick(&TickSample {
+        sim_time_s: s.time_s,
+        joints: s.joints,
+        targets: s.targets,
+        frame: &s.frame,
+        pads,
+        object: s.object,
+        solver_contacts: &s.contacts,
+    })?;
     Ok(())
 }
 

@@ -108,6 +108,23 @@ pub struct PtyPaths {
     pub dsa: String,
 }
 
+/// One snapshot of what the virtual hand serves ([`EmulatorHandle::served`]).
+#[derive(Debug, Clone)]
+pub struct ServedState {
+    /// The emulator's (simulated) clock, s.
+    pub time_s: f64,
+    /// The joints, rad.
+    pub joints: crate::hand::JointVector,
+    /// The targets the clients have set, rad.
+    pub targets: crate::hand::JointVector,
+    /// The tactile frame as the tactile controller sends it.
+    pub frame: crate::tactile::TactileFrame,
+    /// The object's ground truth (simulated hands).
+    pub object: Option<crate::backend::ObjectState>,
+    /// The physics contacts (simulated hands).
+    pub contacts: Vec<crate::backend::GroundTruthContact>,
+}
+
 /// A running virtual SDH2. Dropping it shuts it down.
 pub struct EmulatorHandle {
     /// Bound joint-controller address.
@@ -129,6 +146,33 @@ impl EmulatorHandle {
     /// Ground truth of the object in the world served now (simulated hands only).
     pub fn object_state(&self) -> Option<crate::backend::ObjectState> {
         lock(&self.shared.sdh).hand().object_state()
+    }
+
+    /// The emulator's clock, s.
+    pub fn time_s(&self) -> f64 {
+        lock(&self.shared.sdh).time_s
+    }
+
+    /// What the virtual hand serves now: its clock, the joints and the tactile frame as the
+    /// controllers report them (the frame masked and stamped as sent), the clients' targets,
+    /// and the simulator's ground truth.
+    pub fn served(&self) -> Result<ServedState, crate::backend::BackendError> {
+        let mut fw = lock(&self.shared.sdh);
+        let time_s = fw.time_s;
+        let targets = crate::hand::JointVector::from_deg(fw.targets_deg());
+        let hand = fw.hand_mut();
+        let joints = hand.read_joints()?;
+        let mut frame = hand.read_tactile()?;
+        tactile::apply_static_mask(&mut frame);
+        frame.timestamp_ms = (time_s * 1000.0) as u32;
+        Ok(ServedState {
+            time_s,
+            joints,
+            targets,
+            frame,
+            object: hand.object_state(),
+            contacts: hand.ground_truth_contacts(),
+        })
     }
 
     /// The simulation error that stopped the physics, if any.

@@ -6,6 +6,7 @@ mod blueprint;
 mod draw;
 mod error;
 mod hand_model;
+pub mod mcap;
 mod paths;
 mod recorder;
 mod scene;

@@ -94,6 +94,25 @@ impl<A: RunObserver, B: RunObserver> RunObserver for (A, B) {
     }
 }
 
+/// An observer that may be absent (a recording the flags did not ask for).
+impl<T: RunObserver> RunObserver for Option<T> {
+    fn on_tick(&mut self, tick: &TickInfo<'_>) {
+        if let Some(o) = self {
+            o.on_tick(tick);
+        }
+    }
+    fn on_step(&mut self, step: &StepRecord) {
+        if let Some(o) = self {
+            o.on_step(step);
+        }
+    }
+    fn on_finish(&mut self) {
+        if let Some(o) = self {
+            o.on_finish();
+        }
+    }
+}
+
 impl<T: RunObserver + ?Sized> RunObserver for &mut T {
     fn on_tick(&mut self, tick: &TickInfo<'_>) {
         (**self).on_tick(tick);
