@@ -51,8 +51,9 @@ while ! grep -q "pseudo-terminals:" "$work/emulate.log" 2>/dev/null; do
 done
 port=$(sed -n 's/.*joint controller on [0-9.]*:\([0-9]*\),.*/\1/p' "$work/emulate.log")
 pts=$(sed -n 's/.*--tactile-port \/dev\/pts\/\([0-9]*\).*/\1/p' "$work/emulate.log")
-echo "sdh2 emulate: joint controller on port $port, tactile controller on /dev/pts/$pts"
-"$work/vendor_check" 127.0.0.1 "$port" "$pts" "$connections"
+sdh_pts=$(sed -n 's/.*--port \/dev\/pts\/\([0-9]*\) .*/\1/p' "$work/emulate.log")
+echo "sdh2 emulate: joint controller on port $port and /dev/pts/$sdh_pts, tactile controller on /dev/pts/$pts"
+"$work/vendor_check" 127.0.0.1 "$port" "$pts" "$connections" "$sdh_pts"
 rc=$?
 kill -INT "$emu_pid" 2>/dev/null
 wait "$emu_pid" 2>/dev/null

@@ -4,6 +4,8 @@
 // README.md here). run.sh builds this client against a library directory you supply and points
 // it at `sdh2 emulate`. What it checks:
 //   - N connections through cSDH::OpenTCP (the library's connect sequence and settings read),
+//     then N more through cSDH::OpenRS232 with a device format string on the emulator's
+//     joint-controller pseudo-terminal, as the ROS schunk_sdh node opens the hand,
 //   - the actual angles sent back as targets (the library range-checks them),
 //   - every 10th connection: SetAxisTargetAngle + MoveAxis(All, sequential), after which the
 //     axes must be within 0.5 deg of their targets (the library only sleeps the reported time),
@@ -38,13 +40,26 @@ static void fail( char const* what, int k, char const* detail )
     std::printf( "FAIL %s (connection %d): %s\n", what, k, detail );
 }
 
+// How a session reaches the joint controller: TCP (host, port) or, as the ROS schunk_sdh node
+// does with sdhdevicetype:=RS232, OpenRS232( pts, 115200, 1, "/dev/pts/%d" ) on the
+// emulator's pseudo-terminal.
+struct Link
+{
+    char const* host;
+    int port;
+    int pts;  // >= 0: RS232 over /dev/pts/<pts>
+};
+
 // One client session; returns false on an exception.
-static bool session( char const* host, int port, int k, double* worst_short_deg )
+static bool session( Link const& link, int k, double* worst_short_deg )
 {
     cSDH hand( false, false, 0 );
     try
     {
-        hand.OpenTCP( host, port, 1.0 );
+        if ( link.pts >= 0 )
+            hand.OpenRS232( link.pts, 115200, 1.0, "/dev/pts/%d" );
+        else
+            hand.OpenTCP( link.host, link.port, 1.0 );
         if ( k == 0 )
             std::printf( "firmware %s, library %s\n", hand.GetFirmwareRelease(),
                          hand.GetLibraryRelease() );
@@ -93,6 +108,7 @@ static bool session( char const* host, int port, int k, double* worst_short_deg 
     }
 }
 
+// The tactile controller as the ROS node opens it: cDSA( 0, dsadevicenum, dsadevicestring ).
 static void tactile( int pts )
 {
     try
@@ -137,23 +153,36 @@ static void tactile( int pts )
     }
 }
 
+static void connections( Link const& link, int n, char const* name )
+{
+    int ok = 0;
+    double worst = 0.0;
+    for ( int k = 0; k < n; ++k )
+        ok += session( link, k, &worst ) ? 1 : 0;
+    std::printf( "%s connections: %d of %d passed; sequential moves: farthest axis %.3f deg "
+                 "short\n", name, ok, n, worst );
+}
+
 int main( int argc, char** argv )
 {
     if ( argc < 4 )
     {
-        std::fprintf( stderr, "usage: %s HOST SDH_PORT PTS_NUMBER [CONNECTIONS]\n", argv[0] );
+        std::fprintf( stderr, "usage: %s HOST SDH_PORT PTS_NUMBER [CONNECTIONS [SDH_PTS_NUMBER]]\n",
+                      argv[0] );
         return 2;
     }
     char const* host = argv[1];
     int port = std::atoi( argv[2] );
     int pts = std::atoi( argv[3] );
     int n = argc > 4 ? std::atoi( argv[4] ) : 100;
-    int ok = 0;
-    double worst = 0.0;
-    for ( int k = 0; k < n; ++k )
-        ok += session( host, port, k, &worst ) ? 1 : 0;
-    std::printf( "connections: %d of %d passed; sequential moves: farthest axis %.3f deg short\n",
-                 ok, n, worst );
+    int sdh_pts = argc > 5 ? std::atoi( argv[5] ) : -1;
+    Link tcp = { host, port, -1 };
+    connections( tcp, n, "TCP" );
+    if ( sdh_pts >= 0 )
+    {
+        Link rs232 = { host, port, sdh_pts };
+        connections( rs232, n, "RS232 (/dev/pts)" );
+    }
     tactile( pts );
     std::printf( "%s: %d failure(s)\n", failures ? "FAILED" : "PASSED", failures );
     return failures ? 1 : 0;
