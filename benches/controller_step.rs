@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::controller::{
-    Controller, ControllerParams, Observation, StepInput, alternating_independent, plan_step,
+    Controller, ControllerParams, Event, Observation, StepInput, alternating_independent, plan_step,
 };
 use sdh2_testbed::grasp::comfort_index;
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
@@ -12,38 +12,42 @@ use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::tactile::PadContact;
 use std::hint::black_box;
 
+/// Panics with the error if FK or the plan fails: the bench times the successful step only
+/// (the pose and contacts below are one the plan accepts).
 fn step(p: &ControllerParams, q: PlanarJoints, cgx: [f64; 2], k: u32) -> f64 {
     let (a, b) = q.finger(Finger::F1);
     let (c, d) = q.finger(Finger::F2);
-    let p1 = fk(Finger::F1, a, b, cgx[0]).map(|c| c.point);
-    let p2 = fk(Finger::F2, c, d, cgx[1]).map(|c| c.point);
-    let dist = match (p1, p2) {
-        (Ok(x), Ok(y)) => (x - y).norm(),
-        _ => return f64::NAN,
-    };
+    let p1 = fk(Finger::F1, a, b, cgx[0]).unwrap_or_else(|e| panic!("fk f1: {e}"));
+    let p2 = fk(Finger::F2, c, d, cgx[1]).unwrap_or_else(|e| panic!("fk f2: {e}"));
+    let dist = (p1.point - p2.point).norm();
     let qc = comfort_index(&q);
     let input = StepInput {
         k,
         independent: alternating_independent(k, 0),
         joints: q,
         cgx_mm: cgx,
-        grasp_force_n: 2.0,
+        grasp_force_n: 3.97,
         distance_mm: dist,
     };
-    match plan_step(p, &input) {
-        Ok(plan) => qc + plan.distance_mm,
-        Err(_) => qc,
-    }
+    let plan = plan_step(p, &input).unwrap_or_else(|e| panic!("plan_step at k = {k}: {e:?}"));
+    qc + plan.distance_mm
 }
 
 fn bench(c: &mut Criterion) {
     let p = ControllerParams::default();
-    let q = PlanarJoints::from_deg([30.0, -5.0, 28.0, -3.0]);
+    // Step 1 of the shipped cylinder run (`sdh2 run scenarios/cylinder.toml --summary`):
+    // a pose and contacts the plan accepts. (The pose used before, [30, -5, 28, -3] deg with
+    // cgx 12 / 14 mm, failed the friction test, so the bench timed the error path.)
+    let q = PlanarJoints::from_deg([-10.727, 34.448, -16.331, 35.042]);
+    let cgx = [27.736, 25.945];
+    for k in 0..2 {
+        step(&p, q, cgx, k);
+    }
     c.bench_function("controller_step_fk_ik_friction_qc", |b| {
         let mut k = 0u32;
         b.iter(|| {
             k = k.wrapping_add(1);
-            step(black_box(&p), black_box(q), black_box([12.0, 14.0]), k)
+            step(black_box(&p), black_box(q), black_box(cgx), k)
         })
     });
     // The whole state machine tick that senses and plans a step (settle bound 1 tick).
@@ -53,7 +57,7 @@ fn bench(c: &mut Criterion) {
             max_ticks: 1,
             tolerance_deg: 0.01,
         },
-        open_deg: [30.0, -5.0, 28.0, -3.0],
+        open_deg: [-10.727, 34.448, -16.331, 35.042],
         max_steps: 1_000_000,
         qc_tolerance: 1.0,
         ..ControllerParams::default()
@@ -62,22 +66,30 @@ fn bench(c: &mut Criterion) {
         in_contact: true,
         cgx_mm,
         cgy_mm: 0.0,
-        force_n: 2.0,
+        force_n: 3.97,
         area_mm2: 11.56,
         cells: 1,
     };
     let obs = Observation {
         joints: JointVector::ZERO.with_planar(q),
-        pads: [pad(12.0), pad(14.0)],
+        pads: [pad(cgx[0]), pad(cgx[1])],
     };
+    let settled = || {
+        let mut ctl = Controller::new(params.clone()).unwrap_or_else(|e| panic!("{e}"));
+        ctl.update(&obs); // opened
+        ctl.update(&obs); // grasped -> settling
+        ctl
+    };
+    // The timed tick senses and accepts a step; a stop (an error path) fails the bench.
+    let events = settled().update(&obs).events;
+    assert!(
+        events.iter().any(|e| matches!(e, Event::StepAccepted(_)))
+            && !events.iter().any(|e| matches!(e, Event::Stopped(_))),
+        "the timed tick does not accept a step: {events:?}"
+    );
     c.bench_function("controller_update_sensing_tick", |b| {
         b.iter_batched(
-            || {
-                let mut ctl = Controller::new(params.clone()).unwrap_or_else(|e| panic!("{e}"));
-                ctl.update(&obs); // opened
-                ctl.update(&obs); // grasped -> settling
-                ctl
-            },
+            settled,
             |mut ctl| ctl.update(black_box(&obs)),
             criterion::BatchSize::SmallInput,
         )

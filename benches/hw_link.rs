@@ -1,10 +1,15 @@
 //! Link-layer speed: set-target + get-actual cycles against the virtual SDH2 over loopback
-//! TCP, and the time to decode one full tactile frame (raw and RLE).
+//! TCP, the time to decode one full tactile frame (raw and RLE), and the spacing of push-mode
+//! frames at the default 30 frames/s (the time `wait_frame` blocks for the next one: about
+//! 33 ms). Every call's error panics with the error: a failing link fails the bench, it is
+//! never timed.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sdh2_testbed::emulator::{EmulatorConfig, KinematicHand, spawn};
 use sdh2_testbed::hand::JointVector;
+use sdh2_testbed::hw::dsa::Acquisition;
 use sdh2_testbed::hw::dsa_frame::{decode_frame, encode_frame_raw, encode_frame_rle};
+use sdh2_testbed::hw::dsa_link::DsaLink;
 use sdh2_testbed::hw::sdh_link::SdhLink;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::tactile::{CELLS_PER_FRAME, TactileFrame};
@@ -53,13 +58,17 @@ fn link_cycles(c: &mut Criterion) {
                 -20.0,
                 20.0,
             ];
-            black_box(link.set_targets_get_actual(&target).unwrap_or([0.0; 7]))
+            black_box(
+                link.set_targets_get_actual(&target)
+                    .unwrap_or_else(|e| panic!("tpap: {e}")),
+            )
         })
     });
     g.bench_function("p_then_pos_two_round_trips", |b| {
         b.iter(|| {
-            let _ = link.set_targets(&[90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0]);
-            black_box(link.actual_angles().unwrap_or([0.0; 7]))
+            link.set_targets(&[90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0])
+                .unwrap_or_else(|e| panic!("p: {e}"));
+            black_box(link.actual_angles().unwrap_or_else(|e| panic!("pos: {e}")))
         })
     });
     g.finish();
@@ -73,10 +82,10 @@ fn frame_decode(c: &mut Criterion) {
     let rle = encode_frame_rle(&f);
     let mut g = c.benchmark_group("tactile_frame_decode");
     g.bench_function("raw_977_bytes", |b| {
-        b.iter(|| black_box(decode_frame(black_box(&raw))))
+        b.iter(|| black_box(decode_frame(black_box(&raw)).unwrap_or_else(|e| panic!("raw: {e}"))))
     });
     g.bench_function(format!("rle_{}_bytes", rle.len()), |b| {
-        b.iter(|| black_box(decode_frame(black_box(&rle))))
+        b.iter(|| black_box(decode_frame(black_box(&rle)).unwrap_or_else(|e| panic!("rle: {e}"))))
     });
     g.finish();
 }
@@ -101,12 +110,50 @@ fn link_cycles_sim_backed(c: &mut Criterion) {
         b.iter(|| {
             black_box(
                 link.set_targets_get_actual(&[90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0])
-                    .unwrap_or([0.0; 7]),
+                    .unwrap_or_else(|e| panic!("tpap (sim-backed): {e}")),
             )
         })
     });
     g.finish();
 }
 
-criterion_group!(benches, link_cycles, link_cycles_sim_backed, frame_decode);
+/// Push-mode frame spacing: one `wait_frame` in a 30 frames/s stream, raw and RLE.
+fn push_frame_spacing(c: &mut Criterion) {
+    let q0 = JointVector::from_deg([90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0]);
+    let emu = spawn(EmulatorConfig::default(), Box::new(KinematicHand::new(q0)))
+        .unwrap_or_else(|e| panic!("emulator: {e}"));
+    let timeout = Duration::from_secs(1);
+    let t = TcpTransport::connect("127.0.0.1", emu.dsa_addr.port(), timeout)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (mut link, _) =
+        DsaLink::open(Box::new(t), timeout, timeout).unwrap_or_else(|e| panic!("dsa open: {e}"));
+    let mut g = c.benchmark_group("dsa_push_30fps");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(3));
+    for rle in [false, true] {
+        link.set_acquisition(Acquisition::Push { framerate: 30 }, rle)
+            .unwrap_or_else(|e| panic!("push mode: {e}"));
+        link.wait_frame()
+            .unwrap_or_else(|e| panic!("first frame: {e}"));
+        let name = if rle {
+            "wait_frame_rle"
+        } else {
+            "wait_frame_raw"
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(link.wait_frame().unwrap_or_else(|e| panic!("{name}: {e}"))))
+        });
+        link.set_acquisition(Acquisition::Stop, rle)
+            .unwrap_or_else(|e| panic!("stop: {e}"));
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    link_cycles,
+    link_cycles_sim_backed,
+    frame_decode,
+    push_frame_spacing
+);
 criterion_main!(benches);

@@ -7,6 +7,8 @@
 //! simulated s. Also the MuJoCo anchor scene ([`Pinch`] with its default solver settings,
 //! 1000 steps of 1 ms per iteration);
 //! `sdh2 bench pinch` gives the same figure as steps/s for the side-by-side comparison.
+//! A scene that cannot be built, a grasp that does not hold, or a step that fails panics
+//! with the reason: the bench exits non-zero rather than skip or time an error.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::backend::HandBackend;
@@ -17,12 +19,11 @@ use std::time::Instant;
 
 const SIM_CHUNK_S: f64 = 0.1;
 
-fn grasped(
-    dt_s: f64,
-    substeps: usize,
-    frame_rate_hz: f64,
-    shape: Option<ObjectShape>,
-) -> Option<SimHand> {
+/// The grasp every case times: both fingers closed on the object for 1 simulated s. Panics
+/// with the reason if the scene cannot be built or the grasp does not hold, so a broken scene
+/// fails the bench instead of being skipped.
+fn grasped(dt_s: f64, substeps: usize, frame_rate_hz: f64, shape: Option<ObjectShape>) -> SimHand {
+    let what = format!("dt {dt_s} s, {substeps} substeps, shape {shape:?}");
     let mut c = SimConfig::default();
     if let Some(shape) = shape {
         c.object.shape = shape;
@@ -30,23 +31,29 @@ fn grasped(
     c.physics.dt_s = dt_s;
     c.physics.substeps = substeps;
     c.tactile.frame_rate_hz = frame_rate_hz;
-    let mut hand = SimHand::new(&c).ok()?;
+    let mut hand = SimHand::new(&c).unwrap_or_else(|e| panic!("sim_realtime: scene ({what}): {e}"));
     hand.command_targets(&JointVector::from_deg([
         90.0, 6.0, -6.0, -90.0, 0.0, 6.0, -6.0,
     ]))
-    .ok()?;
-    hand.advance(1.0).ok()?;
-    hand.object_released().then_some(hand)
+    .unwrap_or_else(|e| panic!("sim_realtime: close ({what}): {e}"));
+    hand.advance(1.0)
+        .unwrap_or_else(|e| panic!("sim_realtime: grasp ({what}): {e}"));
+    assert!(
+        hand.object_released(),
+        "sim_realtime: the grasp ({what}) does not hold the object"
+    );
+    hand
 }
 
 fn bench(c: &mut Criterion) {
     let mut report = Vec::new();
-    if let Some(mut pinch) = Pinch::new(PinchOptions::default()) {
-        pinch.step(1000);
-        c.bench_function("pinch_1000_steps_dt1ms", |b| {
-            b.iter(|| pinch.step(black_box(1000)))
-        });
-    }
+    let options = PinchOptions::default();
+    let mut pinch = Pinch::new(options)
+        .unwrap_or_else(|| panic!("sim_realtime: the pinch scene refuses {options:?}"));
+    pinch.step(1000);
+    c.bench_function("pinch_1000_steps_dt1ms", |b| {
+        b.iter(|| pinch.step(black_box(1000)))
+    });
     // The scenarios' setting (5 ms x 4) first, then finer ones.
     let ellipsoid = ObjectShape::Ellipsoid {
         semi_axes_mm: [15.0, 25.0, 20.0],
@@ -71,22 +78,22 @@ fn bench(c: &mut Criterion) {
         } else {
             "cylinder"
         };
-        let Some(mut hand) = grasped(dt_s, substeps, rate_hz, shape) else {
-            eprintln!(
-                "sim_realtime: the {object} grasp failed for dt {dt_s} s, {substeps} substeps"
-            );
-            continue;
-        };
+        let mut hand = grasped(dt_s, substeps, rate_hz, shape);
         let name = format!(
             "{object}_grasp_0.1s_dt{}ms_{substeps}substeps_{frames}",
             dt_s * 1000.0
         );
-        c.bench_function(&name, |b| b.iter(|| black_box(hand.advance(SIM_CHUNK_S))));
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                hand.advance(black_box(SIM_CHUNK_S))
+                    .unwrap_or_else(|e| panic!("sim_realtime: {name}: {e}"))
+            })
+        });
         let t0 = Instant::now();
         let sim_s = 5.0;
-        if hand.advance(sim_s).is_ok() {
-            report.push((name, sim_s / t0.elapsed().as_secs_f64()));
-        }
+        hand.advance(sim_s)
+            .unwrap_or_else(|e| panic!("sim_realtime: {name}, 5 s hold: {e}"));
+        report.push((name, sim_s / t0.elapsed().as_secs_f64()));
     }
     for (name, rtf) in report {
         eprintln!("sim_realtime: {name}: real-time factor {rtf:.0}");

@@ -1,6 +1,8 @@
 //! `sdh2 run --save` on a real scenario: the recording exists, passes `rerun rrd verify` of
 //! the same rerun version, and the same scenario and seed give the same data; `--plot` writes
-//! the paper's two figures.
+//! the three figures (Qc, joints, distance), each well-formed SVG with every series drawn.
+
+mod support;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -76,7 +78,7 @@ fn saved_recording_verifies_and_is_reproducible() {
 }
 
 #[test]
-fn plot_writes_the_two_figures() {
+fn plot_writes_the_three_figures_with_data() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let figs = dir.path().join("figs");
     let out = sdh2(&[
@@ -91,13 +93,32 @@ fn plot_writes_the_two_figures() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for name in ["qc.svg", "joints.svg"] {
-        let text =
-            std::fs::read_to_string(figs.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(
-            text.contains("<svg") && text.contains("polyline") || text.contains("path"),
-            "{name}"
-        );
+    // One point per manipulation step in every series: Qc (black), the four joints (red,
+    // blue, black, green), sensed and commanded distance (black, red).
+    let qc = support::svg::read(&figs.join("qc.svg"));
+    let steps = qc.longest_curve("#000000").len();
+    assert!(steps >= 2, "qc.svg draws {steps} points");
+    let figures = [
+        ("qc.svg", qc, &["#000000"][..]),
+        (
+            "joints.svg",
+            support::svg::read(&figs.join("joints.svg")),
+            &["#FF0000", "#0000FF", "#000000", "#009600"][..],
+        ),
+        (
+            "distance.svg",
+            support::svg::read(&figs.join("distance.svg")),
+            &["#000000", "#FF0000"][..],
+        ),
+    ];
+    for (name, fig, colors) in &figures {
+        for color in *colors {
+            let curve = fig.longest_curve(color);
+            assert_eq!(curve.len(), steps, "{name} {color}: {curve:?}");
+            assert!(curve.iter().all(|&p| fig.contains(p)), "{name} {color}");
+            // Steps go right.
+            assert!(curve.windows(2).all(|w| w[1].0 > w[0].0), "{name} {color}");
+        }
     }
 }
 

@@ -4,8 +4,8 @@
 mod support;
 
 use sdh2_testbed::controller::{
-    Controller, ControllerParams, Event, ForceAction, Observation, Phase, StepInput, StepRecord,
-    StopReason, plan_step,
+    Controller, ControllerParams, Event, Observation, Phase, StepInput, StepRecord, StopReason,
+    plan_step,
 };
 use sdh2_testbed::grasp::comfort_index;
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
@@ -597,15 +597,46 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
         }
         other => panic!("expected the step bound to fire, got {other:?}"),
     }
-    // Without the bound, the same plan asks for a multi-degree follower move for 1 mm.
+    // Without the bound the plan gets past the step check and is stopped by the friction
+    // test instead: at this pose the line between the contacts lies outside any friction
+    // cone (beta about 164 deg), so no mu lets the plan through. (The test used to check the
+    // plan's move inside `if let Ok`, which never ran.)
     let loose = ControllerParams {
         max_follower_step_deg: 90.0,
         mu: 10.0,
         ..p.clone()
     };
-    if let Ok(plan) = plan_step(&loose, &singular) {
-        assert_eq!(plan.force_action, ForceAction::Squeeze);
-        let moved = (plan.targets.to_deg()[3] - singular.joints.to_deg()[3]).abs();
-        assert!(moved > 3.0, "{moved}");
+    match plan_step(&loose, &singular) {
+        Err(StopReason::FrictionLimit {
+            beta1_deg,
+            beta2_deg,
+            alpha_deg,
+        }) => assert!(
+            beta1_deg.max(beta2_deg) > alpha_deg,
+            "{beta1_deg} {beta2_deg} {alpha_deg}"
+        ),
+        other => panic!("expected the friction test to stop the loose plan, got {other:?}"),
     }
+    // The hazard itself, from the kinematics alone: moving f2's contact 1 mm toward f1 along
+    // the line between the contacts needs several degrees of theta6 on either IK branch.
+    use sdh2_testbed::kinematics::{Branch, fk, ik_branch};
+    let q = singular.joints;
+    let (a, b) = q.finger(Finger::F1);
+    let (e, f) = q.finger(Finger::F2);
+    let p1 = fk(Finger::F1, a, b, 16.0)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .point;
+    let p2 = fk(Finger::F2, e, f, 16.0)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .point;
+    let target = p2 + (p1 - p2).normalize();
+    let smallest = [Branch::Paper, Branch::OtherElbow]
+        .into_iter()
+        .filter_map(|br| ik_branch(Finger::F2, target, 16.0, br).ok())
+        .map(|s| (s.dist_rad - f).abs().to_degrees())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        smallest > 3.0 && smallest.is_finite(),
+        "a 1 mm squeeze needs {smallest} deg of theta6"
+    );
 }

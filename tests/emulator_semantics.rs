@@ -2,6 +2,8 @@
 //! sequential move returns with the axes at their targets, reported angles stay inside the
 //! limits, and every new joint-controller client starts from the scenario's initial world.
 
+mod support;
+
 use sdh2_testbed::backend::{BackendError, HandBackend};
 use sdh2_testbed::emulator::{
     EmulateArgs, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
@@ -13,7 +15,7 @@ use sdh2_testbed::hw::sdh_link::SdhLink;
 use sdh2_testbed::hw::sdh_types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::tactile::TactileFrame;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const STEP_S: f64 = 0.002;
 
@@ -174,12 +176,8 @@ fn link(h: &EmulatorHandle) -> SdhLink {
 }
 
 /// Poll (bounded) until `done`; fail with `what` if it never happens.
-fn wait_for(what: &str, mut done: impl FnMut() -> bool) {
-    let give_up = Instant::now() + Duration::from_secs(20);
-    while !done() {
-        assert!(Instant::now() < give_up, "{what} never happened");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+fn wait_for(what: &str, done: impl FnMut() -> bool) {
+    support::poll::wait_until(what, support::poll::DEADLINE, done);
 }
 
 /// Client 1 opens f1 to 10 deg and leaves; returns what client 2 then reads on `pos`.

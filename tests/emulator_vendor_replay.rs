@@ -9,6 +9,8 @@
 //! (a blank line) and `ver`, then `UpdateSettingsFromSDH` sends `ver`, `vlim`, `alim`, `con`.
 //! A client falling out of step (a missing reply line, a stray one) fails the test.
 
+mod support;
+
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::emulator::{EmulatorConfig, EmulatorHandle, KinematicHand, spawn_with_factory};
 use sdh2_testbed::hand::JointVector;
@@ -214,12 +216,14 @@ fn assert_library_range(what: &str, v: &[f32; 7]) {
 
 /// A user program's command set: enable, targets, moves (sequential and not), the combined
 /// set-target/get-actual, states, stop, velocity controller, temperatures, emergency stop,
-/// close. `sequential` adds one `MoveAxis(All, sequ=true)`, which sleeps the reported time.
+/// close. `sequential` adds one `MoveAxis(All, sequ=true)`: the library pauses for the
+/// reported time; the replay instead waits for the state that pause stands for (every axis
+/// idle), polling `state` as the library's `WaitAxis` does.
 fn command_set(c: &mut Client, sequential: bool) {
     // SetAxisEnable(All, 1.0): all 8 axes given, so no read-back first.
     c.binary(POWER, Some([1.0; 7]));
     // MoveAxis(All, sequ): GetAxisTargetAngle, GetAxisActualAngle (both must pass the range
-    // check when sent back), SetAxisTargetAngle, `m`, [sleep T, SetAxisTargetAngle].
+    // check when sent back), SetAxisTargetAngle, `m`, [wait for idle, SetAxisTargetAngle].
     let targets = c.binary(P, None);
     assert_library_range("p", &targets);
     let actual = c.binary(POS, None);
@@ -233,7 +237,9 @@ fn command_set(c: &mut Client, sequential: bool) {
         .unwrap_or_else(|| panic!("`m` answered {m:?}"));
     assert!(t.is_finite() && t >= 0.0, "{m}");
     if sequential {
-        std::thread::sleep(Duration::from_secs_f64(t));
+        support::poll::wait_until("every axis idle after `m`", support::poll::DEADLINE, || {
+            c.binary(STATE, None).iter().all(|&s| s == 0.0)
+        });
         c.binary(P, Some(goal));
     }
     // SetAxisTargetGetAxisActualAngle(All, ...): tpap, actual angles back.
@@ -271,7 +277,6 @@ fn command_set(c: &mut Client, sequential: bool) {
 #[test]
 fn vendor_connect_sequence_and_command_set_pass_100_of_100_connections() {
     let h = emulator();
-    let mut passed = 0;
     for k in 0..100 {
         let split = if k % 2 == 0 {
             Split::Library
@@ -282,9 +287,9 @@ fn vendor_connect_sequence_and_command_set_pass_100_of_100_connections() {
         open(&mut c);
         c.assert_in_step();
         command_set(&mut c, k % 25 == 0);
-        passed += 1;
     }
-    assert_eq!(passed, 100);
+    // Each connection's steps are asserted inside the loop; the emulator's own count says
+    // all 100 reached it as separate clients on fresh worlds.
     let report = h.shutdown();
     assert_eq!(report.connections[0], 100);
     assert_eq!(

@@ -210,8 +210,10 @@ fn tactile_disconnect_is_survived_by_reconnecting() {
 
 #[test]
 fn tactile_boot_delay_longer_than_the_wait_fails_connect_safely() {
+    // The controller boots only after the longest delay the emulator takes (120 s), far past
+    // the test's life, so the 1 s wait runs out however slow the machine is.
     let config = EmulatorConfig {
-        boot_delay_s: 2.5,
+        boot_delay_s: 120.0,
         ..EmulatorConfig::default()
     };
     let (err, report) = faulted_run(config, 1.0);
@@ -221,11 +223,15 @@ fn tactile_boot_delay_longer_than_the_wait_fails_connect_safely() {
 
 #[test]
 fn tactile_boot_delay_within_the_wait_is_survived_despite_presence_noise() {
+    // Connect waits for the boot reply (with the presence noise sent at 7/8 of the boot
+    // delay before it), up to a deadline far beyond the delay: it returns when the reply
+    // comes, so the long deadline costs nothing and a loaded machine cannot make it pass
+    // the boot.
     let h = emulator(EmulatorConfig {
         boot_delay_s: 1.2,
         ..EmulatorConfig::default()
     });
-    let mut hand = Sdh2Hand::connect(&args(&h, 3.0), &Sdh2Settings::default())
+    let mut hand = Sdh2Hand::connect(&args(&h, 60.0), &Sdh2Settings::default())
         .unwrap_or_else(|e| panic!("{e}"));
     assert!(run_loop(&mut hand, 20).is_none());
     assert!(hand.stop().is_ok());

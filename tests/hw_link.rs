@@ -1,4 +1,9 @@
 //! Link layers and the `Sdh2Hand` backend against the in-process virtual SDH2 over loopback.
+//! Nothing here waits for a guessed time: each wait is for a state (an axis idle, a pose
+//! reached, frames sent), with a deadline (`support::poll`). Push-mode frame spacing is a
+//! timing figure and lives in `benches/hw_link.rs`.
+
+mod support;
 
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::emulator::{EmulatorConfig, EmulatorHandle, KinematicHand, spawn};
@@ -10,6 +15,7 @@ use sdh2_testbed::hw::sdh_types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
 use std::time::Duration;
+use support::poll::{DEADLINE, wait_for, wait_until};
 
 const TIMEOUT: Duration = Duration::from_millis(500);
 
@@ -85,10 +91,12 @@ fn sdh_link_reads_limits_moves_and_reports_states() {
         l.axis_states().ok().map(|s| s[1]),
         Some(AxisState::Positioning)
     );
-    std::thread::sleep(Duration::from_millis(1200));
+    // The move ends in the idle state, at the target.
+    wait_until("axis 1 idle after the move", DEADLINE, || {
+        l.axis_states().ok().map(|s| s[1]) == Some(AxisState::Idle)
+    });
     let now = l.actual_angles().unwrap_or_else(|e| panic!("{e}"));
     assert!((now[1] - 10.0).abs() < 0.5, "axis 1 at {}", now[1]);
-    assert_eq!(l.axis_states().ok().map(|s| s[1]), Some(AxisState::Idle));
     // Pose controller rejects negative velocities (E24 RANGE_ERROR).
     assert!(matches!(
         l.set_velocities(&[-1.0; 7]),
@@ -129,17 +137,28 @@ fn dsa_link_opens_streams_and_single_shots() {
     for rle in [true, false] {
         l.set_acquisition(Acquisition::Push { framerate: 30 }, rle)
             .unwrap_or_else(|e| panic!("{e}"));
-        let a = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
-        let mut b = a.clone();
+        // Frames keep coming unasked, stamped with the emulator's clock, which only goes
+        // forward (their spacing in wall time is `benches/hw_link.rs`'s figure).
+        let before = l.stats().frames;
+        let first = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
+        let mut last = first.clone();
         for _ in 0..10 {
-            b = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
+            let next = l.wait_frame().unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                next.timestamp_ms >= last.timestamp_ms,
+                "push-mode frame at {} ms after one at {} ms",
+                next.timestamp_ms,
+                last.timestamp_ms
+            );
+            last = next;
         }
-        // About 30 fps on average (single gaps jitter with the scheduler).
-        let dt = f64::from(b.timestamp_ms.saturating_sub(a.timestamp_ms)) / 10.0;
         assert!(
-            (25.0..=45.0).contains(&dt),
-            "push-mode frames {dt} ms apart on average"
+            last.timestamp_ms > first.timestamp_ms,
+            "ten frames on, the emulator clock still reads {} ms",
+            first.timestamp_ms
         );
+        // 11 frames waited for; the first may have been decoded already with the reply.
+        assert!(l.stats().frames >= before + 10, "{:?}", l.stats());
         // Reconfiguring while streaming: frames interleave with the acknowledgement.
         l.set_acquisition(Acquisition::Stop, rle)
             .unwrap_or_else(|e| panic!("{e}"));
@@ -161,13 +180,11 @@ fn sdh2_hand_connects_drives_and_stops_with_power_off() {
         hand.advance(0.01).unwrap_or_else(|e| panic!("{e}"));
         let _ = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
     }
-    std::thread::sleep(Duration::from_millis(300));
-    let end = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
-    assert!(
-        (end.get(Axis::F1Proximal).to_degrees() + 0.5).abs() < 1.0,
-        "{}",
-        end.get(Axis::F1Proximal).to_degrees()
-    );
+    // The last target, -0.5 deg, is reached (the hand follows within 1 deg).
+    let end = wait_for("f1 proximal at its last target", DEADLINE, || {
+        let q = hand.read_joints().unwrap_or_else(|e| panic!("{e}"));
+        ((q.get(Axis::F1Proximal).to_degrees() + 0.5).abs() < 1.0).then_some(q)
+    });
     let frame = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(frame.cells.len(), 486);
     // Out-of-limit targets are clamped before they are sent.
@@ -273,15 +290,25 @@ fn read_tactile_returns_the_newest_frame_and_drops_stale_ones() {
     let mut hand =
         Sdh2Hand::connect(&args(&h), &Sdh2Settings::default()).unwrap_or_else(|e| panic!("{e}"));
     let first = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
-    // Let about 9 frames pile up unread.
-    std::thread::sleep(Duration::from_millis(300));
+    let before = hand.tactile_link_stats();
+    // Let at least 9 frames pile up unread: the emulator counts what it sent.
+    let sent = h.report().frames_sent;
+    wait_until("9 more frames sent", DEADLINE, || {
+        h.report().frames_sent >= sent + 9
+    });
     let newest = hand.read_tactile().unwrap_or_else(|e| panic!("{e}"));
     let stats = hand.tactile_link_stats();
-    assert!(stats.stale_frames_dropped >= 5, "{stats:?}");
-    let gap = newest.timestamp_ms.saturating_sub(first.timestamp_ms);
+    // Every frame decoded in this read but the returned one is dropped as stale: the one
+    // returned is the last to arrive.
+    let decoded = stats.frames - before.frames;
+    let dropped = stats.stale_frames_dropped - before.stale_frames_dropped;
+    assert!(decoded >= 9, "{decoded} frames read: {stats:?}");
+    assert_eq!(dropped, decoded - 1, "{before:?} -> {stats:?}");
     assert!(
-        gap >= 250,
-        "returned a frame {gap} ms after the first, not the newest"
+        newest.timestamp_ms > first.timestamp_ms,
+        "returned a frame at {} ms after one at {} ms",
+        newest.timestamp_ms,
+        first.timestamp_ms
     );
     hand.stop().unwrap_or_else(|e| panic!("{e}"));
 }

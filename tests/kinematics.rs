@@ -4,7 +4,8 @@
 use proptest::prelude::*;
 use sdh2_testbed::hand::Finger;
 use sdh2_testbed::kinematics::{
-    Branch, CGX_MAX_MM, IkError, Vec2, fk, ik, ik_branch, project_onto_surface, surface_point,
+    Branch, CGX_MAX_MM, F2_BASE_X_MM, IkError, PROXIMAL_LENGTH_MM, Vec2, fk, ik, ik_branch,
+    project_onto_surface, surface_point,
 };
 
 fn rad(d: f64) -> f64 {
@@ -146,13 +147,36 @@ proptest! {
         prop_assert!((s.dist_rad.to_degrees() - dist).abs() < 1e-6, "dist {} vs {}", s.dist_rad.to_degrees(), dist);
     }
 
-    /// FK(IK(p)) = p for every point IK accepts.
+    /// FK(IK(p)) = p for every point IK accepts, and every point it refuses is refused for a
+    /// reason the test checks on its own: out of the reach annulus |86.5 - r| .. 86.5 + r
+    /// around the finger's base (r from FK at zero joints), or a joint past +-90 deg.
     #[test]
     fn fk_inverts_ik(f in finger(), x in -120.0f64..190.0, z in -60.0f64..200.0, cgx in 0.0..CGX_MAX_MM) {
         let p = Vec2::new(x, z);
-        if let Ok(s) = ik(f, p, cgx) {
-            let c = fk(f, s.prox_rad, s.dist_rad, cgx).unwrap_or_else(|e| panic!("{e}"));
-            prop_assert!((c.point - p).norm() < 1e-6, "{:?} vs {:?}", c.point, p);
+        match ik(f, p, cgx) {
+            Ok(s) => {
+                let c = fk(f, s.prox_rad, s.dist_rad, cgx).unwrap_or_else(|e| panic!("{e}"));
+                prop_assert!((c.point - p).norm() < 1e-6, "{:?} vs {:?}", c.point, p);
+            }
+            Err(IkError::Unreachable { finger, distance_mm, min_mm, max_mm }) => {
+                prop_assert_eq!(finger, f);
+                let base = match f {
+                    Finger::F1 => Vec2::new(0.0, 0.0),
+                    Finger::F2 => Vec2::new(F2_BASE_X_MM, 0.0),
+                };
+                let at_zero = fk(f, 0.0, 0.0, cgx).unwrap_or_else(|e| panic!("{e}"));
+                let r = (at_zero.point - at_zero.distal_joint).norm();
+                let d = (p - base).norm();
+                prop_assert!((distance_mm - d).abs() < 1e-9, "distance {} vs {}", distance_mm, d);
+                prop_assert!((min_mm - (PROXIMAL_LENGTH_MM - r).abs()).abs() < 1e-9);
+                prop_assert!((max_mm - (PROXIMAL_LENGTH_MM + r)).abs() < 1e-9);
+                prop_assert!(d < min_mm || d > max_mm, "{} mm is inside [{}, {}]", d, min_mm, max_mm);
+            }
+            Err(IkError::JointLimit { finger, value_deg, .. }) => {
+                prop_assert_eq!(finger, f);
+                prop_assert!(value_deg.abs() > 90.0, "refused a joint at {} deg", value_deg);
+            }
+            Err(e) => prop_assert!(false, "a finite point on the surface gave {:?}", e),
         }
     }
 

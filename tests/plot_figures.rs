@@ -1,4 +1,7 @@
-//! The paper's figures as SVG: written for synthetic records, and a typed error for a bad dir.
+//! The paper's figures as SVG: written for synthetic records, parsed back as SVG with each
+//! series drawn from its points, and a typed error for a bad dir.
+
+mod support;
 
 use sdh2_testbed::controller::StepRecord;
 use sdh2_testbed::plot::{DISTANCE_FILE, JOINTS_FILE, PlotError, QC_FILE, write_figures};
@@ -39,39 +42,104 @@ fn figures_are_svg_with_every_series() {
         ]
     );
 
-    let qc = std::fs::read_to_string(&paths[0]).unwrap();
-    assert!(qc.starts_with("<svg") && qc.trim_end().ends_with("</svg>"));
-    assert!(qc.contains("cylinder: quality index") && qc.contains("manipulation step"));
-    assert!(qc.contains("<polyline"), "no curve in qc.svg");
+    // Every file is well-formed SVG; each series is one curve through all 12 points, with a
+    // marker per point, inside the figure.
+    let qc = support::svg::read(&paths[0]);
+    assert!(qc.texts.iter().any(|t| t == "cylinder: quality index"));
+    assert!(qc.texts.iter().any(|t| t == "manipulation step"));
+    let curve = qc.longest_curve("#000000");
+    assert_eq!(curve.len(), 12, "qc.svg curve: {curve:?}");
+    assert_eq!(qc.markers_of("#000000").len(), 12);
+    assert!(curve.iter().all(|&p| qc.contains(p)), "{curve:?}");
+    // Steps go right; Qc falls, so the curve goes down the page (SVG y grows downwards).
+    assert!(
+        curve.windows(2).all(|w| w[1].0 > w[0].0 && w[1].1 > w[0].1),
+        "{curve:?}"
+    );
 
-    let joints = std::fs::read_to_string(&paths[1]).unwrap();
-    assert!(joints.starts_with("<svg") && joints.trim_end().ends_with("</svg>"));
+    let joints_text = std::fs::read_to_string(&paths[1]).unwrap();
+    let joints = support::svg::parse(&joints_text).unwrap_or_else(|e| panic!("joints.svg: {e}"));
     for name in ["theta2", "theta3", "theta5", "theta6"] {
-        assert!(joints.contains(name), "legend lacks {name}");
+        assert!(
+            joints.texts.iter().any(|t| t == name),
+            "legend lacks {name}"
+        );
     }
-    // One polyline per joint, in the paper's colours (red, blue, black, green).
-    assert!(joints.matches("<polyline").count() >= 4);
-    for color in ["#FF0000", "#0000FF", "#000000", "#009600"] {
-        assert!(joints.contains(color), "joints.svg lacks colour {color}");
+    // One curve per joint, in the paper's colours (red, blue, black, green): theta2 and
+    // theta5 fall with the step, theta3 and theta6 rise.
+    for (color, falls) in [
+        ("#FF0000", true),
+        ("#0000FF", false),
+        ("#000000", true),
+        ("#009600", false),
+    ] {
+        let curve = joints.longest_curve(color);
+        assert_eq!(curve.len(), 12, "joints.svg {color}: {curve:?}");
+        assert_eq!(joints.markers_of(color).len(), 12, "joints.svg {color}");
+        assert!(
+            curve.windows(2).all(|w| (w[1].1 > w[0].1) == falls),
+            "joints.svg {color}: {curve:?}"
+        );
     }
 
-    let distance = std::fs::read_to_string(&paths[2]).unwrap();
-    assert!(distance.contains("sensed d") && distance.contains("commanded d"));
-    assert!(distance.matches("<polyline").count() >= 2);
+    let distance = support::svg::read(&paths[2]);
+    assert!(distance.texts.iter().any(|t| t == "sensed d"));
+    assert!(distance.texts.iter().any(|t| t == "commanded d"));
+    for color in ["#000000", "#FF0000"] {
+        let curve = distance.longest_curve(color);
+        assert_eq!(curve.len(), 12, "distance.svg {color}: {curve:?}");
+        assert!(curve.iter().all(|&p| distance.contains(p)));
+    }
 
     // Same input, same bytes.
     let again = write_figures(&records(12), &dir.path().join("again"), "cylinder").unwrap();
-    assert_eq!(std::fs::read(&again[1]).unwrap(), joints.as_bytes());
+    assert_eq!(std::fs::read(&again[1]).unwrap(), joints_text.as_bytes());
 }
 
 #[test]
 fn degenerate_input_still_draws() {
+    // No records: three valid SVG files with axes and no data.
     let dir = tempfile::tempdir().unwrap();
-    write_figures(&[], dir.path(), "empty").unwrap();
+    let empty = write_figures(&[], &dir.path().join("empty"), "empty").unwrap();
+    for path in &empty {
+        let fig = support::svg::read(path);
+        assert!(
+            fig.markers.is_empty(),
+            "{}: {:?}",
+            path.display(),
+            fig.markers
+        );
+        assert!(
+            fig.polylines.values().flatten().all(|c| c.len() <= 2),
+            "{}: a curve with no records",
+            path.display()
+        );
+    }
+    // Non-finite values are left out of their own curve, and only of it.
     let mut bad = records(3);
     bad[1].qc = f64::NAN;
     bad[2].joints_deg[0] = f64::INFINITY;
-    write_figures(&bad, dir.path(), "bad").unwrap();
+    let paths = write_figures(&bad, &dir.path().join("bad"), "bad").unwrap();
+    let qc = support::svg::read(&paths[0]);
+    assert_eq!(qc.longest_curve("#000000").len(), 2, "the NaN Qc is drawn");
+    assert_eq!(qc.markers_of("#000000").len(), 2);
+    let joints = support::svg::read(&paths[1]);
+    assert_eq!(
+        joints.longest_curve("#FF0000").len(),
+        2,
+        "the infinite theta2 is drawn"
+    );
+    assert_eq!(joints.longest_curve("#0000FF").len(), 3);
+    for path in &paths {
+        let fig = support::svg::read(path);
+        for p in fig.polylines.values().flatten().flatten() {
+            assert!(
+                fig.contains(*p),
+                "{}: point {p:?} off the figure",
+                path.display()
+            );
+        }
+    }
 }
 
 #[test]

@@ -254,8 +254,32 @@ fn urdf_kinematics_matches_the_planar_model() {
         }
     }
     assert_eq!(poses_checked, 8);
-    // The palm-to-world transform puts f1's proximal axis at the origin.
-    assert_eq!(WORLD_FROM_PALM_M, [0.033, 0.01905, -0.0335]);
+    // The palm-to-world transform puts f1's proximal axis at the world origin (the paper's
+    // frame), whatever the proximal angle, and the recorder places the palm where the
+    // simulator does.
+    for prox_deg in [-40.0, 0.0, 55.0] {
+        let mut q = JointVector::ZERO;
+        q.set(Axis::Base, 90f64.to_radians());
+        q.set(Axis::F1Proximal, f64::to_radians(prox_deg));
+        let poses = model.world_from_links(&q);
+        let origin_mm = poses[model.link("f1_proximal_link").unwrap()]
+            .translation
+            .vector
+            * 1000.0;
+        assert!(
+            origin_mm.norm() < 1e-6,
+            "f1's proximal axis at {origin_mm:?} mm for {prox_deg} deg"
+        );
+    }
+    for (m, mm) in WORLD_FROM_PALM_M
+        .iter()
+        .zip(sdh2_testbed::sim::WORLD_FROM_PALM_MM)
+    {
+        assert!(
+            (m * 1000.0 - mm).abs() < 1e-9,
+            "{WORLD_FROM_PALM_M:?} m vs {mm} mm"
+        );
+    }
 }
 
 #[test]
@@ -310,25 +334,62 @@ fn bad_inputs_are_errors_not_panics() {
     setup.object = Some(ObjectVisual::ConvexHull { points_mm: cube });
     rec.log_setup(&setup).unwrap();
 
-    // Non-finite samples are skipped, not drawn and not fatal.
+    // Non-finite samples are skipped, not drawn and not fatal: a tick with a NaN joint, an
+    // infinite time and a NaN object, then a finite one. Only the finite values reach the
+    // file.
     let frame = frame(0);
-    let mut q = joints(0.0);
+    let good = joints(0.0);
+    let mut q = good;
     q.set(Axis::F1Distal, f64::NAN);
+    let object = ObjectState {
+        position_mm: [f64::NAN; 3],
+        orientation_xyzw: [0.0; 4],
+        velocity_mm_s: [f64::INFINITY; 3],
+    };
     rec.log_tick(&TickSample {
         sim_time_s: f64::INFINITY,
         joints: q,
         targets: q,
         frame: &frame,
         pads: Default::default(),
+        object: Some(object),
+        solver_contacts: &[],
+    })
+    .unwrap();
+    rec.log_tick(&TickSample {
+        sim_time_s: 0.0,
+        joints: good,
+        targets: good,
+        frame: &frame,
+        pads: Default::default(),
         object: Some(ObjectState {
-            position_mm: [f64::NAN; 3],
-            orientation_xyzw: [0.0; 4],
-            velocity_mm_s: [f64::INFINITY; 3],
+            position_mm: [0.0, 0.0, 50.0],
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            velocity_mm_s: [0.0; 3],
         }),
         solver_contacts: &[],
     })
     .unwrap();
     rec.finish().unwrap();
+    let saved = dir.path().join("ok.rrd");
+    let rows = |entity: &str| rows_of(&saved, entity);
+    assert_eq!(
+        rows("/physics/joints_deg/f1_distal/actual"),
+        1,
+        "NaN joint drawn"
+    );
+    assert_eq!(rows("/physics/joints_deg/f1_proximal/actual"), 2);
+    assert_eq!(
+        rows("/world/hand/f1_distal_link"),
+        1,
+        "hand drawn with a NaN joint"
+    );
+    assert_eq!(rows("/world/object"), 1, "NaN object pose drawn");
+    assert_eq!(
+        rows("/physics/object/speed_mm_s"),
+        1,
+        "infinite speed drawn"
+    );
 }
 
 /// Temporal (non-static) rows logged on one entity of a saved recording.

@@ -114,7 +114,7 @@ fn non_finite_and_absurd_values_name_the_field() {
 #[test]
 fn bad_events_and_expectations_are_rejected() {
     let base = cylinder_text();
-    let bad_reason = base.replace("stop_reason = [", "stop_reason = [\"fell_asleep\", ");
+    let bad_reason = base.replace("stop_reason = [", "stop_reason = [\"fell_over_twice\", ");
     assert!(
         matches!(parse_scenario(&bad_reason, Path::new("x.toml")), Err(ScenarioError::Invalid { field, .. }) if field == "expect.stop_reason")
     );

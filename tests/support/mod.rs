@@ -1,4 +1,6 @@
 //! Test support shared by integration tests.
 #![allow(dead_code)]
 pub mod cli;
+pub mod poll;
 pub mod rolling_circle;
+pub mod svg;
