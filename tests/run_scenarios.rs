@@ -42,11 +42,19 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
         .unwrap_or_default()
 }
 
-/// The done criteria of the paper's experiments, checked here independently of the
-/// expectation the scenario file carries.
-fn paper_criteria(name: &str, min_drop: f64) {
-    let (code, v, out) = run(name, &[]);
-    assert_eq!(code, 0, "{name} did not meet its expected outcome:\n{out}");
+/// What the paper's done criteria measure on one run's summary.
+#[derive(Debug, Clone, Copy)]
+struct Criteria {
+    /// (Qc0 - Qc_end) / Qc0.
+    qc_drop: f64,
+    /// Largest |sensed - commanded| contact distance at an accepted step, mm.
+    gap_mm: f64,
+    /// Qc of the initial grasp.
+    qc0: f64,
+}
+
+/// Check the shape of one run's summary (structure, not bounds) and measure the criteria.
+fn measure(name: &str, v: &serde_json::Value, out: &str) -> Criteria {
     assert_eq!(v["scenario"], name);
     assert_eq!(v["backend"], "sim");
     assert_eq!(v["object_dropped"], false, "{out}");
@@ -57,12 +65,6 @@ fn paper_criteria(name: &str, min_drop: f64) {
     for w in qc.windows(2) {
         assert!(w[1] <= w[0], "{name}: Qc rose {} -> {}", w[0], w[1]);
     }
-    let drop = (qc[0] - qc[steps]) / qc[0];
-    assert!(
-        drop >= min_drop,
-        "{name}: Qc fell by {:.1}% only",
-        100.0 * drop
-    );
     let joints = v["joints_deg"].as_array().cloned().unwrap_or_default();
     assert_eq!(joints.len(), steps + 1);
     let size = |j: &serde_json::Value| floats(j).iter().map(|x| x.abs()).sum::<f64>();
@@ -79,41 +81,115 @@ fn paper_criteria(name: &str, min_drop: f64) {
         assert_eq!(v[key].as_array().map(Vec::len), Some(steps + 1), "{key}");
     }
     assert!(v["sim_time_s"].as_f64().unwrap_or(0.0) > 0.0);
-    // Like the paper's experiments, the joints start far from the centre of their range.
-    assert!(
-        (0.07..=0.12).contains(&qc[0]),
-        "{name}: the initial grasp has Qc {:.4}, expected 0.07-0.12",
-        qc[0]
-    );
-    // Stiff servos: what the encoders report stays close to what was commanded.
     let (d, dc) = (
         floats(&v["distance_mm"]),
         floats(&v["commanded_distance_mm"]),
     );
-    let gap = d
+    let gap_mm = d
         .iter()
         .zip(&dc)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
+    Criteria {
+        qc_drop: (qc[0] - qc[steps]) / qc[0],
+        gap_mm,
+        qc0: qc[0],
+    }
+}
+
+/// Bounds of the paper's criteria for one scenario: the worst value over seeds 1-10 (see
+/// `measure_the_paper_criteria_over_ten_seeds`) plus the margin stated beside each.
+struct Bounds {
+    min_qc_drop: f64,
+    max_gap_mm: f64,
+}
+
+/// The done criteria of the paper's experiments, checked here independently of the
+/// expectation the scenario file carries, on the scenario's own seed.
+fn paper_criteria(name: &str, bounds: &Bounds) {
+    let (code, v, out) = run(name, &[]);
+    assert_eq!(code, 0, "{name} did not meet its expected outcome:\n{out}");
+    let c = measure(name, &v, &out);
     assert!(
-        gap <= 3.0,
-        "{name}: commanded and sensed contact distances differ by {gap:.2} mm at an accepted step"
+        c.qc_drop >= bounds.min_qc_drop,
+        "{name}: Qc fell by {:.1}% only, at least {:.1}% expected",
+        100.0 * c.qc_drop,
+        100.0 * bounds.min_qc_drop
+    );
+    // Like the paper's experiments, the joints start far from the centre of their range.
+    assert!(
+        (0.07..=0.12).contains(&c.qc0),
+        "{name}: the initial grasp has Qc {:.4}, expected 0.07-0.12",
+        c.qc0
+    );
+    // Stiff servos: what the encoders report stays close to what was commanded.
+    assert!(
+        c.gap_mm <= bounds.max_gap_mm,
+        "{name}: commanded and sensed contact distances differ by {:.3} mm at an accepted step (bound {} mm)",
+        c.gap_mm,
+        bounds.max_gap_mm
     );
 }
 
+// Measured 2026-12-18 over seeds 1-10 with
+// `cargo test --release --test run_scenarios -- --ignored --nocapture measure_`.
+// Rule (tests/README.md): the Qc drop floor is the worst drop minus 0.02, rounded down to two
+// decimals; the gap bound is 1.5 x the worst gap, rounded up to 0.05 mm.
+/// Measured worst: Qc drop 0.9723, gap 0.1789 mm.
+const CYLINDER: Bounds = Bounds {
+    min_qc_drop: 0.95,
+    max_gap_mm: 0.3,
+};
+/// Measured worst: Qc drop 0.9445, gap 0.1601 mm.
+const ELLIPSOID: Bounds = Bounds {
+    min_qc_drop: 0.92,
+    max_gap_mm: 0.25,
+};
+/// Measured worst: Qc drop 0.9852, gap 0.1800 mm. (The floor was 0.35, from a model whose
+/// two-curvature runs stopped early.)
+const TWO_CURVATURE: Bounds = Bounds {
+    min_qc_drop: 0.96,
+    max_gap_mm: 0.3,
+};
+
 #[test]
 fn cylinder_meets_the_paper_criteria() {
-    paper_criteria("cylinder", 0.75);
+    paper_criteria("cylinder", &CYLINDER);
 }
 
 #[test]
 fn ellipsoid_meets_the_paper_criteria() {
-    paper_criteria("ellipsoid", 0.75);
+    paper_criteria("ellipsoid", &ELLIPSOID);
 }
 
 #[test]
 fn two_curvature_meets_the_paper_criteria() {
-    paper_criteria("two_curvature", 0.35);
+    paper_criteria("two_curvature", &TWO_CURVATURE);
+}
+
+/// Prints, per paper scenario, the worst Qc drop and sensed/commanded gap over seeds 1-10:
+/// the measurements behind the bounds above (tests/README.md). Re-run after a physics change:
+/// `cargo test --release --test run_scenarios -- --ignored --nocapture measure_`.
+#[test]
+#[ignore = "measurement for tests/README.md: 30 scenario runs"]
+fn measure_the_paper_criteria_over_ten_seeds() {
+    for name in ["cylinder", "ellipsoid", "two_curvature"] {
+        let mut all = Vec::new();
+        for seed in 1..=10u64 {
+            let (code, v, out) = run(name, &["--seed", &seed.to_string()]);
+            assert_eq!(code, 0, "{name} seed {seed}:\n{out}");
+            all.push(measure(name, &v, &out));
+        }
+        let worst_drop = all.iter().map(|c| c.qc_drop).fold(f64::INFINITY, f64::min);
+        let worst_gap = all.iter().map(|c| c.gap_mm).fold(0.0, f64::max);
+        let qc0 = all.iter().map(|c| c.qc0);
+        let (lo, hi) = qc0.fold((f64::INFINITY, 0.0f64), |(lo, hi), q| {
+            (lo.min(q), hi.max(q))
+        });
+        println!(
+            "bounds: {name}: Qc drop worst {worst_drop:.4}; gap worst {worst_gap:.4} mm; Qc0 {lo:.4}-{hi:.4} over seeds 1-10"
+        );
+    }
 }
 
 #[test]

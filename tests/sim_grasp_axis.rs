@@ -53,10 +53,24 @@ impl RunObserver for Watch {
     }
 }
 
-/// Seeds of the runs: the scenario's own first. Over the shipped run the tilt depends on the
-/// path the controller takes, so one seed says little (on the skin that moved with the pad
-/// plate, seed 7 tilted 3.4 deg and seed 3 7.4 deg).
-const SEEDS: [u64; 5] = [7, 1, 2, 4, 5];
+/// Seeds of the runs: the scenario's own first, then 1-10 without it. Over the shipped run
+/// the tilt depends on the path the controller takes, so one seed says little (on the skin
+/// that moved with the pad plate, seed 7 tilted 3.4 deg and seed 3 7.4 deg); every seed is
+/// bounded, not the median.
+const SEEDS: [u64; 10] = [7, 1, 2, 3, 4, 5, 6, 8, 9, 10];
+
+// Measured 2026-12-18 over the ten seeds (this test prints them): largest tilt per seed 9.0,
+// 7.6, 4.6, 6.8, 7.1, 1.8, 1.7, 1.7, 7.7, 6.0 deg (median 6.8); tactile/solver force ratio
+// median 0.954, 5th percentile 0.781. Rule (tests/README.md): tilts get 3 deg above the
+// measured worst; ratios 0.05 outside the measured value.
+/// Worst seed 9.0 deg, plus 3.
+const MAX_TILT_DEG: f64 = 12.0;
+/// Median 6.8 deg, plus 3 (rounded down).
+const MAX_MEDIAN_TILT_DEG: f64 = 9.5;
+/// Median ratio 0.954, +-0.05.
+const MEDIAN_RATIO: std::ops::RangeInclusive<f64> = 0.90..=1.0;
+/// 5th percentile 0.781, less 0.05.
+const MIN_P5_RATIO: f64 = 0.73;
 
 #[test]
 fn the_cylinder_stays_level_and_the_pads_read_the_whole_contact_line() {
@@ -99,14 +113,22 @@ fn the_cylinder_stays_level_and_the_pads_read_the_whole_contact_line() {
     // cylinder about the pad's length axis. A pad that is one hull resists that with a single
     // solver point, which it cannot: over these seeds the cylinder then turns 64-78 deg
     // (median 73; two of ten seeds stay under 8 deg). Cut into three strips
-    // (`PadOptions::strips`) each pad holds the line at three points across its width:
-    // measured 1.8-9.0 deg, median 7.1 over these five seeds.
-    assert!(median_tilt < 10.0, "tilts {tilts:.1?} deg");
+    // (`PadOptions::strips`) each pad holds the line at three points across its width.
+    // Every seed is held to the bound (tests/README.md), the median too.
+    let worst_tilt = sorted[sorted.len() - 1];
+    assert!(
+        worst_tilt <= MAX_TILT_DEG,
+        "a seed tilted {worst_tilt:.1} deg, bound {MAX_TILT_DEG}: tilts {tilts:.1?} deg"
+    );
+    assert!(
+        median_tilt <= MAX_MEDIAN_TILT_DEG,
+        "median tilt {median_tilt:.1} deg, bound {MAX_MEDIAN_TILT_DEG}: tilts {tilts:.1?} deg"
+    );
     // The pad image carries the solver's normal force less what falls where the collider has
     // no cell (the masked corners of rows 0-4, where the real fingertip narrows, and the pad
     // beyond the sensing rows) and the thresholded quantisation: measured median 0.95, 5th
     // percentile 0.78 (one hull per pad: 0.82 and 0.72). The old skin window, centred on a
     // solver point at a pad edge, read 0.58 of it.
-    assert!((0.75..=1.05).contains(&median), "median ratio {median:.3}");
-    assert!(lo >= 0.65, "5th percentile {lo:.3}");
+    assert!(MEDIAN_RATIO.contains(&median), "median ratio {median:.3}");
+    assert!(lo >= MIN_P5_RATIO, "5th percentile {lo:.3}");
 }

@@ -243,13 +243,21 @@ fn grasp(hand: &mut SimHand, force_n: f64) {
     ok(hand.advance(0.5));
 }
 
-/// Largest slip over a 5 s hold. With rigid pads and soft servos the objects moved 0.51 /
-/// 0.43 / 0.33 mm (cylinder / ellipsoid / two-curvature) and the bound was 1 mm. With the
-/// compliant fingertip pads and the stiff PI servos they creep at a steady rate (1.17 / 1.16
-/// / 2.64 mm over 5 s at a 2 N grasp; not a settling, the slip grows linearly; not changed by
-/// rapier's contact softness between 300 and 600 Hz). That is a known regression, reported
-/// with issue 11; the bound is 3 mm until it is understood.
-const SLIP_BOUND_MM: f64 = 3.0;
+// Largest slip of the object over a 5 s hold, per object. Rule (tests/README.md): twice the
+// worst of ten placements plus 0.01 mm, rounded up. Measured 2026-12-18 with
+// `cargo test --release --test sim_hand -- --ignored --nocapture measure_`: worst slip
+// 0.0002 mm (cylinder), 0.0336 mm (ellipsoid), 0.0002 mm (two-curvature). The creep that once
+// needed a 3 mm bound (1-2.6 mm over 5 s) is gone since the axis drives.
+/// Cylinder: measured worst 0.0002 mm.
+const CYLINDER_SLIP_BOUND_MM: f64 = 0.011;
+/// Ellipsoid: measured worst 0.0336 mm.
+const ELLIPSOID_SLIP_BOUND_MM: f64 = 0.078;
+/// Two-curvature body: measured worst 0.0002 mm.
+const TWO_CURVATURE_SLIP_BOUND_MM: f64 = 0.011;
+/// Smallest fall of the object after the fingers open, mm: 80 % of the least measured over the
+/// same placements (121.4 mm, the two-curvature body; 126.5 cylinder, 125.5 ellipsoid),
+/// rounded down. A grasp that still holds after opening falls by nothing.
+const MIN_DROP_AFTER_OPENING_MM: f64 = 97.0;
 
 /// Close, hold 5 s against gravity, open. Returns (slip during the hold, drop after opening).
 fn hold_and_release(c: &SimConfig) -> (f64, f64) {
@@ -287,38 +295,93 @@ fn hold_and_release(c: &SimConfig) -> (f64, f64) {
     (slip, before[2] - after[2])
 }
 
-#[test]
-fn holds_a_cylinder_and_lets_go() {
-    let (slip, drop) = hold_and_release(&object_config(ObjectShape::Cylinder {
+fn cylinder() -> ObjectShape {
+    ObjectShape::Cylinder {
         radius_mm: 15.0,
         length_mm: 60.0,
-    }));
-    assert!(slip < SLIP_BOUND_MM, "slip {slip} mm");
-    assert!(drop > 20.0, "dropped only {drop} mm");
+    }
 }
 
-#[test]
-fn holds_an_ellipsoid_and_lets_go() {
-    let shape = ObjectShape::Ellipsoid {
+fn ellipsoid() -> ObjectShape {
+    ObjectShape::Ellipsoid {
         semi_axes_mm: [15.0, 25.0, 20.0],
-    };
-    let (slip, drop) = hold_and_release(&object_config(shape));
-    assert!(slip < SLIP_BOUND_MM, "slip {slip} mm");
-    assert!(drop > 20.0, "dropped only {drop} mm");
+    }
 }
 
-#[test]
-fn holds_the_two_curvature_body_and_lets_go() {
-    let shape = ObjectShape::TwoCurvature {
+fn two_curvature() -> ObjectShape {
+    ObjectShape::TwoCurvature {
         radius_a_mm: 15.0,
         radius_b_mm: 8.0,
         center_distance_mm: 20.0,
         length_mm: 40.0,
         facet_deg: 3.0,
-    };
-    let (slip, drop) = hold_and_release(&object_config(shape));
-    assert!(slip < SLIP_BOUND_MM, "slip {slip} mm");
-    assert!(drop > 20.0, "dropped only {drop} mm");
+    }
+}
+
+#[test]
+fn holds_a_cylinder_and_lets_go() {
+    let (slip, drop) = hold_and_release(&object_config(cylinder()));
+    assert!(slip < CYLINDER_SLIP_BOUND_MM, "slip {slip} mm");
+    assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+}
+
+#[test]
+fn holds_an_ellipsoid_and_lets_go() {
+    let (slip, drop) = hold_and_release(&object_config(ellipsoid()));
+    assert!(slip < ELLIPSOID_SLIP_BOUND_MM, "slip {slip} mm");
+    assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+}
+
+#[test]
+fn holds_the_two_curvature_body_and_lets_go() {
+    let (slip, drop) = hold_and_release(&object_config(two_curvature()));
+    assert!(slip < TWO_CURVATURE_SLIP_BOUND_MM, "slip {slip} mm");
+    assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+}
+
+/// The physics is deterministic (the seed only draws tactile noise, which this open-loop
+/// grasp does not read), so the ten samples behind the slip bounds are ten placements: the
+/// shipped one and nine offsets of the object along x0 (between the fingers) and z0 (along
+/// them), -2..2 mm and -4..4 mm.
+fn placements() -> [[f64; 2]; 10] {
+    [
+        [0.0, 0.0],
+        [-2.0, 0.0],
+        [2.0, 0.0],
+        [0.0, -4.0],
+        [0.0, 4.0],
+        [-1.0, -2.0],
+        [1.0, 2.0],
+        [-2.0, 4.0],
+        [2.0, -4.0],
+        [1.0, -2.0],
+    ]
+}
+
+/// Prints the worst slip and the smallest drop over the ten placements, per object: the
+/// measurements behind the slip bounds (tests/README.md). Re-run after a physics change:
+/// `cargo test --release --test sim_hand -- --ignored --nocapture measure_`.
+#[test]
+#[ignore = "measurement for tests/README.md: 30 holds"]
+fn measure_the_hold_slip_over_ten_placements() {
+    for (name, shape) in [
+        ("cylinder", cylinder()),
+        ("ellipsoid", ellipsoid()),
+        ("two_curvature", two_curvature()),
+    ] {
+        let (mut worst_slip, mut least_drop) = (0.0f64, f64::INFINITY);
+        for [dx, dz] in placements() {
+            let mut c = object_config(shape);
+            c.object.position_mm[0] += dx;
+            c.object.position_mm[2] += dz;
+            let (slip, drop) = hold_and_release(&c);
+            worst_slip = worst_slip.max(slip);
+            least_drop = least_drop.min(drop);
+        }
+        println!(
+            "bounds: {name}: slip worst {worst_slip:.4} mm, drop after opening least {least_drop:.1} mm over 10 placements"
+        );
+    }
 }
 
 #[test]

@@ -6,6 +6,7 @@
 use sdh2_testbed::campaign::{Campaign, CampaignError, parse_campaign, plan_run};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::time::Duration;
 
 mod support;
 
@@ -26,6 +27,8 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
 /// and the 3-5 N band: 11, 10 and 12 met). The floors allow one run less, the drop bounds no
 /// more drops.
 const CYLINDER: (usize, u64) = (11, 0);
+/// Of the 20 runs of `small_cylinder_campaign_reports_its_rows`: measured 20 met, minus one.
+const SMALL_CAMPAIGN_MIN_MET: usize = 19;
 const ELLIPSOID: (usize, u64) = (11, 0);
 const TWO_CURVATURE: (usize, u64) = (11, 0);
 
@@ -456,15 +459,9 @@ fn ctrl_c_keeps_every_finished_row() {
         .spawn()
         .unwrap();
     let rows = out.join("runs.csv");
-    let mut seen = 0;
-    for _ in 0..600 {
-        std::thread::sleep(std::time::Duration::from_millis(100));
-        seen = std::fs::read_to_string(&rows).map_or(0, |t| t.lines().count());
-        if seen >= 3 {
-            break;
-        }
-    }
-    assert!(seen >= 3, "no rows appeared");
+    support::poll::wait_until("3 rows in runs.csv", Duration::from_secs(60), || {
+        std::fs::read_to_string(&rows).is_ok_and(|t| t.lines().count() >= 3)
+    });
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -536,13 +533,14 @@ fn small_cylinder_campaign_reports_its_rows() {
     assert_eq!(reasons, 20);
     let first_reason = &rows[1][reason];
     assert!(rep["stop_reasons"][first_reason].as_u64().unwrap() >= 1);
-    // The grasp holds near the shipped placement. Measured when this test was written: 10 of
-    // 20 met their expectation (the rest stop early on `quality_worsened` with a Qc drop
-    // below the scenario's 75 %); this floor guards against a regression, it is not a goal.
+    // The grasp holds near the shipped placement. The rows are deterministic (each run's
+    // seed comes from the campaign's): measured 20 of 20 met, 0 dropped (tests/README.md,
+    // the command is this test). The floor is measured minus one, as for the campaign
+    // prefixes below; no drop is allowed.
     assert_eq!(drops, 0, "objects dropped: {rows:?}");
     assert!(
-        k >= 8,
-        "only {k} of 20 runs met their expected outcome: {rows:?}"
+        k >= SMALL_CAMPAIGN_MIN_MET,
+        "only {k} of 20 runs met their expected outcome, at least {SMALL_CAMPAIGN_MIN_MET} expected: {rows:?}"
     );
 }
 

@@ -1,8 +1,8 @@
 //! Parity of the protocol path with the simulator: the same small campaign (client-side
 //! variation only) through one running virtual SDH2, a new connection per run, and on the
 //! simulator. The virtual hand resets its world on every connection, so every run starts
-//! like a simulator run; the success rate through the protocol must lie in the simulator's
-//! 95 % interval.
+//! like a simulator run; the runs met through the protocol must match the simulator's
+//! measured count, less at most one.
 
 use sdh2_testbed::emulator::{EmulateArgs, spawn_with_factory};
 mod support;
@@ -13,6 +13,11 @@ use support::cli::{report, root, sdh2, text as show};
 /// closing note of issue 9 has the figures): simulator 20/20, protocol 18/20 on a loaded
 /// machine, inside the simulator's 95 % interval; before the virtual firmware stopped adding
 /// its own integral to the simulated servo and the twist friction stopped creeping, 8/20.
+/// The simulator's 5 rows are deterministic: measured 5 met; the floor is one less.
+const SIM_MIN_MET: u64 = 4;
+/// Runs the protocol path may meet fewer than the simulator (see the test).
+const MAX_PROTOCOL_SHORTFALL: u64 = 1;
+
 #[test]
 fn parity_campaign_through_the_virtual_hand() {
     let campaign = root().join("campaigns/parity_cylinder.toml");
@@ -61,11 +66,17 @@ fn parity_campaign_through_the_virtual_hand() {
         "every run carried out through the protocol: {hw}"
     );
     assert_eq!(hw["object_dropped"], 0, "{hw}");
-    let rate = hw["success_rate"].as_f64().unwrap();
-    let ci = sim["success_ci"].as_array().unwrap();
-    let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+    // Parity with the simulator's measured rate, not a wide interval: the sim rows are
+    // deterministic and measured 5 of 5 met (floor: measured minus one); the protocol run
+    // redraws tactile noise at other instants, so it may lose one run to the stop rule
+    // firing at another step, no more (measured 5 of 5; tests/README.md).
+    let (sim_met, hw_met) = (sim["met"].as_u64().unwrap(), hw["met"].as_u64().unwrap());
     assert!(
-        lo <= rate && rate <= hi,
-        "protocol success rate {rate} outside the simulator's 95% interval [{lo}, {hi}]\nsim: {sim}\nhw: {hw}"
+        sim_met >= SIM_MIN_MET,
+        "simulator: {sim_met} of 5 met\nsim: {sim}"
+    );
+    assert!(
+        hw_met + MAX_PROTOCOL_SHORTFALL >= sim_met,
+        "protocol: {hw_met} of 5 met, simulator {sim_met}\nsim: {sim}\nhw: {hw}"
     );
 }
