@@ -6,7 +6,7 @@ mod safety;
 pub use safety::{SafeHand, SafetyError, SafetyLimits};
 
 use crate::hand::{JointLimits, JointVector};
-use crate::tactile::TactileFrame;
+use crate::tactile::{Imperfection, TactileFrame};
 use clap::ValueEnum;
 use thiserror::Error;
 
@@ -148,6 +148,12 @@ pub trait HandBackend {
     fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
         Vec::new()
     }
+    /// The simulated sensor imperfection that changed tactile matrix `matrix` the most in the
+    /// last frame the sensor made, with the summed absolute change in counts (simulator only; for
+    /// explaining failures, never for control).
+    fn strongest_imperfection(&self, _matrix: usize) -> Option<(Imperfection, f64)> {
+        None
+    }
 }
 
 impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
@@ -183,5 +189,8 @@ impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
     }
     fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
         (**self).ground_truth_contacts()
+    }
+    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+        (**self).strongest_imperfection(matrix)
     }
 }

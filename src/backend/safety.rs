@@ -2,7 +2,7 @@
 
 use super::{BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState};
 use crate::hand::{Axis, JointLimits, JointVector};
-use crate::tactile::TactileFrame;
+use crate::tactile::{Imperfection, TactileFrame};
 use thiserror::Error;
 
 /// The envelope every command must stay in.
@@ -144,5 +144,8 @@ impl<B: HandBackend> HandBackend for SafeHand<B> {
     }
     fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
         self.inner.ground_truth_contacts()
+    }
+    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+        self.inner.strongest_imperfection(matrix)
     }
 }

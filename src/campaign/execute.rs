@@ -2,6 +2,7 @@
 //! planned from the campaign seed and its index alone and runs on its own backend, so the
 //! rows do not depend on the job count, the order of completion or the sharding.
 
+use super::explain::first_event;
 use super::row::{RunResult, RunRow, RunStatus};
 use super::sample::{format_value, plan_run};
 use super::spec::Campaign;
@@ -96,6 +97,17 @@ pub fn execute_run(c: &Campaign, index: u64, factory: &dyn BackendFactory) -> (R
                             steps: s.steps,
                             qc: s.qc.first().zip(s.qc.last()).map(|(a, b)| (*a, *b)),
                             sim_time_s: s.sim_time_s,
+                            first_event: (!s.expected_met)
+                                .then(|| {
+                                    let p = &scenario.controller;
+                                    first_event(
+                                        &outcome.records,
+                                        [p.min_force_n, p.max_force_n],
+                                        scenario.world.object.friction,
+                                        &outcome.imperfections,
+                                    )
+                                })
+                                .flatten(),
                         });
                     }
                     Ok(Err(e)) => {

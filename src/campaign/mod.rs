@@ -5,9 +5,11 @@
 //! seed and its index alone ([`plan_run`]), carried out on a fresh backend from a
 //! [`BackendFactory`] ([`execute_runs`], parallel), and written as one [`RunRow`] of
 //! `runs.csv`; [`Report`] summarises the rows (success rate with its Wilson interval, stop
-//! reasons, drops, Qc drop quantiles).
+//! reasons, drops, Qc drop quantiles); an unmet row names its first event that went wrong
+//! ([`first_event`]).
 
 mod execute;
+mod explain;
 mod path;
 mod report;
 mod row;
@@ -15,6 +17,7 @@ mod sample;
 mod spec;
 
 pub use execute::{BackendFactory, Halt, OpenFailure, execute_run, execute_runs};
+pub use explain::{FirstEvent, FirstEventKind, first_event};
 pub use path::{FieldPath, PathError, Segment};
 pub use report::{
     Quantiles, Report, Throughput, failure_kind, peak_rss_mib, quantile, wilson_interval,

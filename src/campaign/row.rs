@@ -1,6 +1,8 @@
 //! One row of `runs.csv`: a run's drawn conditions and its outcome, and the CSV form that
 //! shards, resumed campaigns and merges read back exactly (numbers round-trip bit for bit).
 
+use super::explain::{FirstEvent, FirstEventKind};
+use crate::tactile::Imperfection;
 use std::io::{Read, Write};
 use std::path::Path;
 use thiserror::Error;
@@ -48,6 +50,8 @@ pub struct RunResult {
     pub qc: Option<(f64, f64)>,
     /// Backend time of the run, s.
     pub sim_time_s: f64,
+    /// For an unmet run, the first event that went wrong (`first_event_*` columns).
+    pub first_event: Option<FirstEvent>,
 }
 
 impl RunResult {
@@ -86,7 +90,7 @@ impl RunRow {
 }
 
 /// The fixed columns after `run`, `seed` and the varied paths.
-pub const OUTCOME_COLUMNS: [&str; 11] = [
+pub const OUTCOME_COLUMNS: [&str; 19] = [
     "status",
     "stop_reason",
     "object_dropped",
@@ -98,6 +102,14 @@ pub const OUTCOME_COLUMNS: [&str; 11] = [
     "sim_time_s",
     "wall_s",
     "failure",
+    "first_event_step",
+    "first_event",
+    "first_event_pad",
+    "first_event_force_n",
+    "first_event_band_min_n",
+    "first_event_band_max_n",
+    "first_event_margin_deg",
+    "first_event_imperfection",
 ];
 
 /// The header of `runs.csv` for these varied paths.
@@ -129,6 +141,17 @@ impl RunRow {
         f.push(opt(r.map(|r| r.sim_time_s)));
         f.push(self.wall_s.to_string());
         f.push(self.failure.clone());
+        let e = r.and_then(|r| r.first_event.as_ref());
+        f.push(opt(e.map(|e| e.step)));
+        f.push(opt(e.map(|e| e.kind.name())));
+        f.push(opt(e.map(|e| format!("f{}", e.pad))));
+        f.push(opt(e.map(|e| e.force_n)));
+        f.push(opt(e.map(|e| e.band_n[0])));
+        f.push(opt(e.map(|e| e.band_n[1])));
+        f.push(opt(e.map(|e| e.margin_deg)));
+        f.push(opt(e
+            .and_then(|e| e.imperfection)
+            .map(|(k, v)| format!("{} {v}", k.name()))));
         f
     }
 }
@@ -154,6 +177,55 @@ pub enum RowsError {
         /// What is wrong.
         problem: String,
     },
+}
+
+/// The `first_event_*` columns from column `o` on (all empty = none).
+fn parse_first_event(rec: &csv::StringRecord, o: usize) -> Result<Option<FirstEvent>, String> {
+    let get = |i: usize| rec.get(o + i).unwrap_or("");
+    if get(0).is_empty() {
+        return Ok(None);
+    }
+    let num = |i: usize, name: &str| -> Result<f64, String> {
+        get(i)
+            .parse::<f64>()
+            .map_err(|_| format!("{name} `{}` is not a number", get(i)))
+    };
+    let step = get(0)
+        .parse()
+        .map_err(|_| format!("first_event_step `{}` is not a step", get(0)))?;
+    let kind = FirstEventKind::parse(get(1))
+        .ok_or_else(|| format!("first_event `{}` is not a known event", get(1)))?;
+    let pad = match get(2) {
+        "f1" => 1,
+        "f2" => 2,
+        s => return Err(format!("first_event_pad `{s}` is not f1/f2")),
+    };
+    let imperfection = match get(7) {
+        "" => None,
+        s => {
+            let (name, counts) = s
+                .split_once(' ')
+                .ok_or_else(|| format!("first_event_imperfection `{s}` is not NAME COUNTS"))?;
+            let k = Imperfection::parse(name)
+                .ok_or_else(|| format!("first_event_imperfection `{name}` is not known"))?;
+            let v = counts
+                .parse::<f64>()
+                .map_err(|_| format!("first_event_imperfection `{counts}` is not a number"))?;
+            Some((k, v))
+        }
+    };
+    Ok(Some(FirstEvent {
+        step,
+        kind,
+        pad,
+        force_n: num(3, "first_event_force_n")?,
+        band_n: [
+            num(4, "first_event_band_min_n")?,
+            num(5, "first_event_band_max_n")?,
+        ],
+        margin_deg: num(6, "first_event_margin_deg")?,
+        imperfection,
+    }))
 }
 
 fn parse_row(rec: &csv::StringRecord, n_values: usize) -> Result<RunRow, String> {
@@ -200,6 +272,7 @@ fn parse_row(rec: &csv::StringRecord, n_values: usize) -> Result<RunRow, String>
             steps,
             qc,
             sim_time_s: num(o + 8, "sim_time_s")?.unwrap_or(0.0),
+            first_event: parse_first_event(rec, o + 11)?,
         })
     } else {
         None
@@ -338,6 +411,7 @@ mod tests {
                 steps: 17,
                 qc: Some((0.0421337, 1.0 / 3.0)),
                 sim_time_s: 25.05,
+                first_event: None,
             }),
             wall_s: 0.5,
             failure: String::new(),
@@ -353,7 +427,20 @@ mod tests {
         invalid.status = RunStatus::Invalid;
         invalid.result = None;
         invalid.failure = "run 1: bad\nmass".into();
-        let rows = vec![row(0), invalid];
+        let mut unmet = row(2);
+        if let Some(r) = unmet.result.as_mut() {
+            r.expected_met = false;
+            r.first_event = Some(FirstEvent {
+                step: 4,
+                kind: FirstEventKind::ForceBelowBand,
+                pad: 2,
+                force_n: 0.1 + 0.2,
+                band_n: [3.0, 5.0],
+                margin_deg: -1.0 / 7.0,
+                imperfection: Some((Imperfection::DeadCells, 1234.5678)),
+            });
+        }
+        let rows = vec![row(0), invalid, unmet];
         write_rows(&p, &h, &rows).unwrap();
         let (back, truncated) = read_rows(&p, &h).unwrap();
         assert!(!truncated);

@@ -18,6 +18,9 @@ pub struct RunPlan {
     pub values: Vec<toml::Value>,
     /// The scenario to run, or why the drawn values make it invalid.
     pub scenario: Result<Scenario, String>,
+    /// The base scenario's tree with `[set]`, the drawn values and the run's seed applied:
+    /// written out, it is a scenario file that runs exactly this run.
+    pub table: toml::Table,
 }
 
 /// The random stream of run `run`: ChaCha8 seeded by the campaign seed, one stream per run.
@@ -75,7 +78,7 @@ pub fn plan_run(c: &Campaign, run: u64) -> RunPlan {
     }
     let scenario = match problem {
         Some(p) => Err(format!("run {run}: {p}")),
-        None => scenario_from_table(tree, &c.scenario_path)
+        None => scenario_from_table(tree.clone(), &c.scenario_path)
             .map(|mut s| {
                 s.seed = seed;
                 s
@@ -90,11 +93,19 @@ pub fn plan_run(c: &Campaign, run: u64) -> RunPlan {
                 format!("run {run} ({}): {e}", drawn.join(", "))
             }),
     };
+    // toml integers are i64: a larger seed is written as a decimal string, which the
+    // scenario's `seed` also accepts.
+    let seed_value = i64::try_from(seed).map_or_else(
+        |_| toml::Value::String(seed.to_string()),
+        toml::Value::Integer,
+    );
+    tree.insert("seed".to_owned(), seed_value);
     RunPlan {
         run,
         seed,
         values,
         scenario,
+        table: tree,
     }
 }
 

@@ -42,6 +42,15 @@ struct CampaignFile {
     set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
     #[serde(default)]
     vary: BTreeMap<Spanned<String>, Spanned<Distribution>>,
+    report: Option<ReportFile>,
+}
+
+/// `[report]`: extra figures of the campaign's report.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReportFile {
+    /// Two varied paths: a success-rate heat map over them.
+    grid: Option<Spanned<Vec<String>>>,
 }
 
 /// One varied field: its path, as written, and its distribution.
@@ -85,6 +94,9 @@ pub struct Campaign {
     /// The base scenario's tree with `[set]` applied.
     #[serde(skip)]
     pub base: toml::Table,
+    /// `[report] grid`: two varied paths (x, y) of a success-rate heat map.
+    #[serde(skip)]
+    pub grid: Option<[String; 2]>,
 }
 
 /// A campaign file that cannot be used.
@@ -222,6 +234,34 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, CampaignError
             distribution: dist.into_inner(),
         });
     }
+    let grid = match file.report.and_then(|r| r.grid) {
+        None => None,
+        Some(g) => {
+            let at = g.span().start;
+            let names = g.into_inner();
+            let [a, b] = <[String; 2]>::try_from(names.clone()).map_err(|_| {
+                here.at(
+                    at,
+                    format!(
+                        "report.grid needs exactly two varied paths, got {}",
+                        names.len()
+                    ),
+                )
+            })?;
+            for n in [&a, &b] {
+                if !vary.iter().any(|v| v.path.as_str() == n) {
+                    return Err(here.at(
+                        at,
+                        format!("report.grid: `{n}` is not one of the [vary] paths"),
+                    ));
+                }
+            }
+            if a == b {
+                return Err(here.at(at, format!("report.grid names `{a}` twice")));
+            }
+            Some([a, b])
+        }
+    };
     let name = match file.name {
         Some(n) if !n.trim().is_empty() => n,
         Some(_) => return Err(here.at(0, "name must not be empty")),
@@ -241,6 +281,7 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, CampaignError
         set,
         vary,
         base,
+        grid,
     })
 }
 

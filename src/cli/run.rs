@@ -78,6 +78,13 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         ),
         BackendKind::Sim => None,
     };
+    if kind == BackendKind::Sdh2 && !scenario.world.tactile.imperfections.is_none() {
+        eprintln!(
+            "note: {}: [world.tactile.imperfections] is set; the real hand's pads have their own, \
+             so --backend sdh2 ignores it",
+            args.scenario.display()
+        );
+    }
     // Open every output before the run, so that a bad path costs no run.
     let mut summary_file = match &args.summary {
         Some(p) => Some(std::fs::File::create(p).map_err(|e| cannot_write(p, "summary", e))?),

@@ -1,6 +1,7 @@
 //! `sdh2 sweep`: run a campaign (in parallel, or one shard of it), resume it, merge shards.
 //!
-//! Output folder: `runs.csv` (one row per run, by run index), `report.json`, the figures,
+//! Output folder: `runs.csv` (one row per run, written in run order as runs finish),
+//! `report.json`, the figures,
 //! and `campaign.json`, which says which campaign, shard and backend the rows belong to so
 //! that `--resume` and `sweep merge` refuse rows of another campaign.
 
@@ -51,6 +52,11 @@ pub struct SweepArgs {
     /// Skip the runs already in DIR/runs.csv and carry out the rest.
     #[arg(long)]
     pub resume: bool,
+    /// Carry out run RUN alone: write DIR/run-RUN.toml (the base scenario with `[set]`, that
+    /// run's draws and its seed), run it and print its row. `sdh2 run DIR/run-RUN.toml`
+    /// then reproduces the row.
+    #[arg(long, value_name = "RUN", conflicts_with_all = ["shard", "resume"])]
+    pub only: Option<u64>,
     /// Backend of every run.
     #[arg(long, value_enum, default_value = "sim")]
     pub backend: BackendKind,
@@ -140,6 +146,9 @@ struct Manifest {
     shard: Option<Shard>,
     columns: Vec<String>,
     fingerprint: serde_json::Value,
+    /// `[report] grid` of the campaign: the two varied paths of the heat map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    grid: Option<[String; 2]>,
 }
 
 const MANIFEST: &str = "campaign.json";
@@ -199,6 +208,15 @@ fn write_outputs(
         crate::plot::write_campaign_figures(rows, &paths, dir, &manifest.campaign).map_err(bad)?;
     let mut files = vec![rows_path, dir.join(REPORT)];
     files.extend(figures);
+    if let Some([x, y]) = &manifest.grid {
+        let column = |p: &String| paths.iter().position(|q| q == p);
+        if let (Some(i), Some(j)) = (column(x), column(y)) {
+            files.push(
+                crate::plot::write_grid_figure(rows, (i, x), (j, y), dir, &manifest.campaign)
+                    .map_err(bad)?,
+            );
+        }
+    }
     Ok(files)
 }
 
@@ -254,6 +272,9 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
         }
     }
     let paths: Vec<String> = campaign.vary.iter().map(|v| v.path.to_string()).collect();
+    if let Some(run) = args.only {
+        return only(&campaign, campaign_path, dir, run, factory.as_ref(), &paths);
+    }
     let manifest = Manifest {
         campaign: campaign.name.clone(),
         campaign_file: campaign_path.display().to_string(),
@@ -262,6 +283,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
         shard: args.shard,
         columns: header(&paths),
         fingerprint: fingerprint(&campaign),
+        grid: campaign.grid.clone(),
     };
     std::fs::create_dir_all(dir).map_err(|e| {
         bad(format!(
@@ -326,26 +348,30 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
         );
     }
 
-    let appender = Mutex::new(
-        RowAppender::open(&rows_path, &manifest.columns)
+    let appender = Mutex::new(InOrder {
+        rows: RowAppender::open(&rows_path, &manifest.columns)
             .map_err(|e| bad(format!("{}: cannot write: {e}", rows_path.display())))?,
-    );
+        order: &todo,
+        next: 0,
+        waiting: BTreeMap::new(),
+    });
     let write_error: Mutex<Option<String>> = Mutex::new(None);
+    let failed = |e: String| {
+        if let Ok(mut w) = write_error.lock() {
+            w.get_or_insert(e);
+        }
+        cancel.store(true, Ordering::Relaxed);
+    };
+    let cannot_write = |e: std::io::Error| format!("{}: cannot write: {e}", rows_path.display());
     let bar = progress_bar(todo.len() as u64);
     let start = Instant::now();
     let on_row = |row: RunRow| {
         let result = appender
             .lock()
             .map_err(|_| "a writer thread failed".to_owned())
-            .and_then(|mut a| {
-                a.append(&row)
-                    .map_err(|e| format!("{}: cannot write: {e}", rows_path.display()))
-            });
+            .and_then(|mut a| a.push(row).map_err(cannot_write));
         if let Err(e) = result {
-            if let Ok(mut w) = write_error.lock() {
-                w.get_or_insert(e);
-            }
-            cancel.store(true, Ordering::Relaxed);
+            failed(e);
         }
         bar.inc(1);
     };
@@ -353,7 +379,15 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
         .map_err(|e| SweepError::Backend(format!("cannot start {jobs} worker threads: {e}")))?;
     let elapsed_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    drop(appender);
+    // Rows still waiting for an earlier run that never came (interrupted, failed).
+    match appender.into_inner() {
+        Ok(mut a) => {
+            if let Err(e) = a.flush_waiting() {
+                failed(cannot_write(e));
+            }
+        }
+        Err(_) => failed("a writer thread failed".to_owned()),
+    }
     if let Some(e) = write_error.into_inner().ok().flatten() {
         return Err(bad(e));
     }
@@ -394,6 +428,95 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
                 rows.len()
             )))
         }
+    }
+}
+
+/// `sdh2 sweep CAMPAIGN --only RUN --out DIR`.
+fn only(
+    campaign: &Campaign,
+    campaign_path: &Path,
+    dir: &Path,
+    run: u64,
+    factory: &dyn BackendFactory,
+    paths: &[String],
+) -> Result<u8, SweepError> {
+    if run >= campaign.runs {
+        return Err(bad(format!(
+            "--only {run}: {} plans runs 0..{} (use --runs to plan more)",
+            campaign_path.display(),
+            campaign.runs
+        )));
+    }
+    let plan = crate::campaign::plan_run(campaign, run);
+    let body = toml::to_string(&plan.table)
+        .map_err(|e| bad(format!("run {run}: cannot write its scenario as TOML: {e}")))?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        bad(format!(
+            "{}: cannot create the output folder: {e}",
+            dir.display()
+        ))
+    })?;
+    let file = dir.join(format!("run-{run}.toml"));
+    let drawn: Vec<String> = campaign
+        .vary
+        .iter()
+        .zip(&plan.values)
+        .map(|(v, x)| format!("#   {} = {}", v.path, crate::campaign::format_value(x)))
+        .collect();
+    let text = format!(
+        "# Run {run} of campaign `{}` ({}): its base scenario {} with the campaign's [set],\n# this run's draws and its seed {}:\n{}\n# Reproduce: sdh2 run {} --save run.rrd\n\n{body}",
+        campaign.name,
+        campaign_path.display(),
+        campaign.scenario_path.display(),
+        plan.seed,
+        drawn.join("\n"),
+        file.display(),
+    );
+    std::fs::write(&file, text)
+        .map_err(|e| bad(format!("{}: cannot write: {e}", file.display())))?;
+    let (row, _) = crate::campaign::execute_run(campaign, run, factory);
+    let mut w = csv::Writer::from_writer(std::io::stdout());
+    w.write_record(header(paths))
+        .and_then(|()| w.write_record(row.fields()))
+        .and_then(|()| w.flush().map_err(csv::Error::from))
+        .map_err(|e| SweepError::Backend(format!("cannot print the row: {e}")))?;
+    println!("  scenario: {}", file.display());
+    match row.status {
+        RunStatus::Error => Err(SweepError::Backend(row.failure)),
+        RunStatus::Invalid => Err(bad(row.failure)),
+        RunStatus::Ok if row.met() => Ok(EXIT_OK),
+        RunStatus::Ok => Ok(EXIT_FAILED),
+    }
+}
+
+/// Appends rows to `runs.csv` in run order: a row that finishes before an earlier run waits
+/// in memory until that run's row is written (at most `jobs - 1` rows wait).
+struct InOrder<'a> {
+    rows: RowAppender,
+    order: &'a [u64],
+    next: usize,
+    waiting: BTreeMap<u64, RunRow>,
+}
+
+impl InOrder<'_> {
+    fn push(&mut self, row: RunRow) -> std::io::Result<()> {
+        self.waiting.insert(row.run, row);
+        while let Some(row) = self
+            .order
+            .get(self.next)
+            .and_then(|r| self.waiting.remove(r))
+        {
+            self.rows.append(&row)?;
+            self.next += 1;
+        }
+        Ok(())
+    }
+
+    fn flush_waiting(&mut self) -> std::io::Result<()> {
+        for (_, row) in std::mem::take(&mut self.waiting) {
+            self.rows.append(&row)?;
+        }
+        Ok(())
     }
 }
 

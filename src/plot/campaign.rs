@@ -55,47 +55,63 @@ fn short(x: f64, w: f64) -> String {
     }
 }
 
-/// Group (value, met) pairs into labelled groups: one per distinct value when there are few
-/// or they are not numbers, equal-width bins otherwise.
-fn groups(points: &[(String, bool)]) -> Vec<(String, Vec<bool>)> {
-    let numeric: Option<Vec<f64>> = points.iter().map(|(v, _)| v.parse::<f64>().ok()).collect();
-    let distinct: BTreeMap<&str, ()> = points.iter().map(|(v, _)| (v.as_str(), ())).collect();
+/// Bin values into labelled groups: one per distinct value when there are few or they are
+/// not numbers (in numeric, else text, order), equal-width bins otherwise. Returns the
+/// labels and each value's group.
+pub(crate) fn binning(values: &[String]) -> (Vec<String>, Vec<usize>) {
+    let numeric: Option<Vec<f64>> = values.iter().map(|v| v.parse::<f64>().ok()).collect();
+    let distinct: BTreeMap<&str, ()> = values.iter().map(|v| (v.as_str(), ())).collect();
     match numeric {
         Some(xs) if distinct.len() > BINS => {
             let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let w = (hi - lo) / BINS as f64;
-            let mut out: Vec<(String, Vec<bool>)> = (0..BINS)
+            let labels = (0..BINS)
                 .map(|b| {
                     let a = lo + w * b as f64;
-                    (format!("{}..{}", short(a, w), short(a + w, w)), Vec::new())
+                    format!("{}..{}", short(a, w), short(a + w, w))
                 })
                 .collect();
-            for (x, (_, met)) in xs.iter().zip(points) {
-                let b = (((x - lo) / w) as usize).min(BINS - 1);
-                out[b].1.push(*met);
-            }
-            out
+            let index = xs
+                .iter()
+                .map(|x| (((x - lo) / w) as usize).min(BINS - 1))
+                .collect();
+            (labels, index)
         }
         Some(xs) => {
-            let mut m: Vec<(f64, String, Vec<bool>)> = Vec::new();
-            for (x, (v, met)) in xs.iter().zip(points) {
-                match m.iter_mut().find(|(_, s, _)| s == v) {
-                    Some(g) => g.2.push(*met),
-                    None => m.push((*x, v.clone(), vec![*met])),
+            let mut m: Vec<(f64, &str)> = Vec::new();
+            for (x, v) in xs.iter().zip(values) {
+                if !m.iter().any(|(_, s)| *s == v) {
+                    m.push((*x, v));
                 }
             }
             m.sort_by(|a, b| a.0.total_cmp(&b.0));
-            m.into_iter().map(|(_, s, v)| (s, v)).collect()
+            let index = values
+                .iter()
+                .map(|v| m.iter().position(|(_, s)| *s == v).unwrap_or(0))
+                .collect();
+            (m.into_iter().map(|(_, s)| s.to_owned()).collect(), index)
         }
         None => {
-            let mut m: BTreeMap<String, Vec<bool>> = BTreeMap::new();
-            for (v, met) in points {
-                m.entry(v.clone()).or_default().push(*met);
-            }
-            m.into_iter().collect()
+            let labels: Vec<String> = distinct.keys().map(|s| (*s).to_owned()).collect();
+            let index = values
+                .iter()
+                .map(|v| labels.iter().position(|s| s == v).unwrap_or(0))
+                .collect();
+            (labels, index)
         }
     }
+}
+
+/// Group (value, met) pairs into labelled groups (see [`binning`]).
+fn groups(points: &[(String, bool)]) -> Vec<(String, Vec<bool>)> {
+    let values: Vec<String> = points.iter().map(|(v, _)| v.clone()).collect();
+    let (labels, index) = binning(&values);
+    let mut out: Vec<(String, Vec<bool>)> = labels.into_iter().map(|l| (l, Vec::new())).collect();
+    for (b, (_, met)) in index.into_iter().zip(points) {
+        out[b].1.push(*met);
+    }
+    out
 }
 
 fn success_bars(rows: &[&RunRow], column: usize) -> Vec<Bar> {

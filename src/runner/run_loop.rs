@@ -7,7 +7,7 @@ use crate::controller::{Controller, Event, Observation, StepRecord, StopReason};
 use crate::hand::Finger;
 use crate::hand::PadPart;
 use crate::scenario::{Action, Scenario, Trigger};
-use crate::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use crate::tactile::{ContactExtraction, Imperfection, MatrixLayout, extract_contact};
 use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
@@ -29,6 +29,9 @@ pub struct RunOutcome {
     pub stop: Option<StopReason>,
     /// Accepted manipulation steps, step 0 first.
     pub records: Vec<StepRecord>,
+    /// Per accepted step, the sensor imperfection that changed each fingertip pad's image
+    /// the most when it was sensed ([f1, f2]; simulator only, empty cells otherwise).
+    pub imperfections: Vec<[Option<(Imperfection, f64)>; 2]>,
     /// The object left the grasp: its ground truth fell further than the drop distance
     /// along gravity after step 0, or neither fingertip is in contact at the end.
     pub object_dropped: bool,
@@ -105,6 +108,7 @@ fn drive<B: HandBackend + ?Sized>(
     let mut out = RunOutcome {
         stop: None,
         records: Vec::new(),
+        imperfections: Vec::new(),
         object_dropped: false,
         time_s: 0.0,
         fired: Vec::new(),
@@ -160,6 +164,8 @@ fn drive<B: HandBackend + ?Sized>(
             match e {
                 Event::StepAccepted(r) => {
                     out.records.push(*r);
+                    out.imperfections
+                        .push([pad1.index, pad2.index].map(|m| backend.strongest_imperfection(m)));
                     observer.on_step(r);
                 }
                 Event::Stopped(r) => {

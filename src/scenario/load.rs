@@ -30,6 +30,20 @@ pub enum ScenarioError {
         /// The offending line of the file, trimmed.
         source_line: String,
     },
+    /// Parsed, but a value is out of range or inconsistent, at a known line of the file.
+    #[error("{}:{line}: {field}: {problem} (in `{source_line}`)", path.display())]
+    InvalidAt {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the key.
+        line: usize,
+        /// The offending field (dotted path).
+        field: String,
+        /// What is wrong.
+        problem: String,
+        /// The offending line of the file, trimmed.
+        source_line: String,
+    },
     /// Parsed, but a value is out of range or inconsistent.
     #[error("{}: {field}: {problem}", path.display())]
     Invalid {
@@ -87,7 +101,63 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
             source_line,
         }
     })?;
-    validated(scenario, path)
+    validated(scenario, path).map_err(|e| with_line(e, text))
+}
+
+/// The tables whose invalid keys are reported with their line (keys written as
+/// `key = value` under the table's own `[header]`).
+const LINED_TABLES: [&str; 1] = ["world.tactile.imperfections"];
+
+/// `e` with the line of its key, when the key sits under one of [`LINED_TABLES`].
+fn with_line(e: ScenarioError, text: &str) -> ScenarioError {
+    let (path, field, problem) = match e {
+        ScenarioError::Invalid {
+            path,
+            field,
+            problem,
+        } => (path, field, problem),
+        other => return other,
+    };
+    let found = LINED_TABLES.iter().find_map(|table| {
+        let key = field.strip_prefix(table)?.strip_prefix('.')?;
+        key_line(text, table, key)
+    });
+    match found {
+        Some(line) => {
+            let source_line = text.lines().nth(line - 1).unwrap_or("").trim().to_owned();
+            ScenarioError::InvalidAt {
+                path,
+                line,
+                field,
+                problem,
+                source_line,
+            }
+        }
+        None => ScenarioError::Invalid {
+            path,
+            field,
+            problem,
+        },
+    }
+}
+
+/// 1-based line of `key = ...` inside `[table]` of `text`.
+fn key_line(text: &str, table: &str, key: &str) -> Option<usize> {
+    let mut inside = false;
+    for (i, raw) in text.lines().enumerate() {
+        let l = raw.trim();
+        if l.starts_with('[') {
+            inside = l.trim_start_matches('[').trim_end_matches(']').trim() == table;
+            continue;
+        }
+        if inside
+            && let Some(rest) = l.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            return Some(i + 1);
+        }
+    }
+    None
 }
 
 /// Build and validate a scenario from an already parsed TOML table (a campaign's sampled

@@ -5,6 +5,29 @@ use crate::controller::ControllerParams;
 use crate::sim::{ObjectSpec, PhysicsOptions, SimConfig, TactileOptions};
 use serde::{Deserialize, Serialize};
 
+/// A `u64` seed from a TOML integer (non-negative) or a decimal string.
+fn seed_from_toml<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    struct SeedVisitor;
+    impl serde::de::Visitor<'_> for SeedVisitor {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a non-negative integer, or a decimal string of one up to 2^64 - 1")
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+        }
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<u64, E> {
+            v.trim()
+                .parse()
+                .map_err(|_| E::invalid_value(serde::de::Unexpected::Str(v), &self))
+        }
+    }
+    d.deserialize_any(SeedVisitor)
+}
+
 /// One run, fully described.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -15,7 +38,9 @@ pub struct Scenario {
     pub description: String,
     /// Backend the scenario is written for (`--backend` overrides it).
     pub backend: BackendKind,
-    /// Seed of every random process (tactile noise); `--seed` overrides it.
+    /// Seed of every random process (tactile noise); `--seed` overrides it. An integer, or
+    /// a decimal string for seeds above TOML's largest integer (2^63 - 1).
+    #[serde(deserialize_with = "seed_from_toml")]
     pub seed: u64,
     /// Timing and safety of the control loop.
     pub control: ControlOptions,

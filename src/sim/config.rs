@@ -4,6 +4,7 @@
 //! unknown fields and carry their unit in every field name. [`SimConfig::validate`] names the
 //! offending field in its error (`object.mass_kg must be positive and finite, got -1`).
 
+use crate::tactile::ImperfectionOptions;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -650,6 +651,10 @@ pub struct TactileOptions {
     /// (about 1-2 N/mm against a fixture), so a hard press sinks a few mm: keep this well
     /// above the expected penetration and below the link thickness (about 24 mm).
     pub max_surface_distance_mm: f64,
+    /// How the pads differ from their load image (`[world.tactile.imperfections]`, see
+    /// `tactile::ImperfectionOptions`); absent = none.
+    #[serde(default, skip_serializing_if = "ImperfectionOptions::is_none")]
+    pub imperfections: ImperfectionOptions,
 }
 
 impl Default for TactileOptions {
@@ -663,6 +668,7 @@ impl Default for TactileOptions {
             skin_depth_mm: 1.0,
             patch_kernel: PatchKernel::Quadratic,
             max_surface_distance_mm: 6.0,
+            imperfections: ImperfectionOptions::default(),
         }
     }
 }
@@ -691,7 +697,14 @@ impl TactileOptions {
             "tactile.max_surface_distance_mm",
             self.max_surface_distance_mm,
             50.0,
-        )
+        )?;
+        self.imperfections.validate().map_err(|e| {
+            bad(
+                format!("tactile.imperfections.{}", e.key),
+                e.requirement,
+                e.value,
+            )
+        })
     }
 }
 

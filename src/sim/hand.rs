@@ -16,7 +16,7 @@ use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
-use crate::tactile::{MatrixLayout, TactileFrame};
+use crate::tactile::{Imperfection, MatrixLayout, TactileFrame};
 use nalgebra::{Point3, Vector3};
 use rapier3d::prelude::{RigidBodyType, Vector};
 use thiserror::Error;
@@ -603,6 +603,10 @@ impl HandBackend for SimHand {
 
     fn object_state(&self) -> Option<ObjectState> {
         Some(self.object_pose())
+    }
+
+    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+        self.patch.strongest_imperfection(matrix)
     }
 
     fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {

@@ -14,7 +14,10 @@ use super::config::{PatchKernel, TactileOptions};
 use super::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
 use crate::hand::PadPart;
 use crate::kinematics::{Vec2, project_onto_surface, surface_point};
-use crate::tactile::{CELLS_PER_FRAME, CELLS_X, MAX_VALUE, MatrixLayout, TEXEL_MM, TactileFrame};
+use crate::tactile::{
+    CELLS_PER_FRAME, CELLS_X, ImperfectSensor, Imperfection, MAX_VALUE, MatrixLayout, TEXEL_MM,
+    TactileFrame,
+};
 
 /// Contacts this far beyond the outer texel edges still count as on the pad (the link hulls
 /// are exactly as wide as the pads; this absorbs numerical spill), mm.
@@ -120,6 +123,9 @@ pub(crate) struct PatchModel {
     held: TactileFrame,
     next_frame_s: f64,
     frames_published: u64,
+    /// The pads' imperfections and frame delivery; `None` when none is set.
+    imperfect: Option<Box<ImperfectSensor>>,
+    transduced: Vec<f64>,
 }
 
 impl PatchModel {
@@ -135,6 +141,14 @@ impl PatchModel {
             held: TactileFrame::default(),
             next_frame_s: 0.0,
             frames_published: 0,
+            imperfect: (!options.imperfections.is_none()).then(|| {
+                Box::new(ImperfectSensor::new(
+                    options.imperfections,
+                    seed,
+                    1.0 / options.frame_rate_hz,
+                ))
+            }),
+            transduced: Vec::new(),
         }
     }
 
@@ -207,17 +221,29 @@ impl PatchModel {
 
     /// Publish a new frame if one is due at `time_s`; frames are held in between.
     pub fn maybe_publish(&mut self, time_s: f64) {
-        if !self.due(time_s) {
-            return;
+        if self.due(time_s) {
+            self.publish(time_s);
+            let period = 1.0 / self.options.frame_rate_hz;
+            self.frames_published += 1;
+            self.next_frame_s = self.frames_published as f64 * period;
         }
-        self.publish(time_s);
-        let period = 1.0 / self.options.frame_rate_hz;
-        self.frames_published += 1;
-        self.next_frame_s = self.frames_published as f64 * period;
+        if let Some(s) = &mut self.imperfect {
+            s.deliver(time_s);
+        }
     }
 
     fn publish(&mut self, time_s: f64) {
         let threshold = f64::from(self.options.threshold_counts);
+        // The pads' imperfections act between the load image and the ADC (noise, 12 bits,
+        // threshold), then on the quantised frame and its delivery.
+        let load: &[f64] = match &mut self.imperfect {
+            Some(s) => {
+                self.transduced.clone_from(&self.load_counts);
+                s.transduce(&mut self.transduced);
+                &self.transduced
+            }
+            None => &self.load_counts,
+        };
         for m in MatrixLayout::all() {
             for row in 0..m.cells_y {
                 for col in 0..CELLS_X {
@@ -227,20 +253,29 @@ impl PatchModel {
                         continue;
                     }
                     let noise = self.noise.map_or(0.0, |n| self.rng.sample(n));
-                    let v = (self.load_counts[i] + noise)
-                        .round()
-                        .clamp(0.0, f64::from(MAX_VALUE));
+                    let v = (load[i] + noise).round().clamp(0.0, f64::from(MAX_VALUE));
                     self.held.cells[i] = if v <= threshold { 0 } else { v as u16 };
                 }
             }
         }
         self.held.timestamp_ms =
             ((time_s * 1000.0).round() as u64 % (u64::from(u32::MAX) + 1)) as u32;
+        if let Some(s) = &mut self.imperfect {
+            s.apply_faults(&mut self.held);
+            s.send(time_s, &self.held);
+        }
     }
 
-    /// The frame readers see.
+    /// The imperfection that changed matrix `matrix` the most in the last frame made.
+    pub fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+        self.imperfect.as_ref()?.strongest(matrix)
+    }
+
+    /// The frame readers see (with imperfections: the last one delivered).
     pub fn held(&self) -> &TactileFrame {
-        &self.held
+        self.imperfect
+            .as_ref()
+            .map_or(&self.held, |s| s.delivered())
     }
 }
 
