@@ -15,8 +15,12 @@ use support::cli::{report, root, sdh2, text as show};
 /// its own integral to the simulated servo and the twist friction stopped creeping, 8/20.
 /// The simulator's 5 rows are deterministic: measured 5 met; the floor is one less.
 const SIM_MIN_MET: u64 = 4;
-/// Runs the protocol path may meet fewer than the simulator (see the test).
-const MAX_PROTOCOL_SHORTFALL: u64 = 1;
+/// Runs the protocol path may meet fewer than the simulator. The protocol path is not
+/// deterministic (wall-clock frame timing), and its worst measured rate is 18 of 20 (0.9). At
+/// that rate 5 runs lose two or more with probability 8.1 % and three or more with 0.86 %
+/// (binomial), so a shortfall of one would fail CI about one time in twelve; two keeps it
+/// under 1 %. A protocol path that loses three of five (a rate near 0.5) still fails.
+const MAX_PROTOCOL_SHORTFALL: u64 = 2;
 
 #[test]
 fn parity_campaign_through_the_virtual_hand() {
@@ -68,8 +72,8 @@ fn parity_campaign_through_the_virtual_hand() {
     assert_eq!(hw["object_dropped"], 0, "{hw}");
     // Parity with the simulator's measured rate, not a wide interval: the sim rows are
     // deterministic and measured 5 of 5 met (floor: measured minus one); the protocol run
-    // redraws tactile noise at other instants, so it may lose one run to the stop rule
-    // firing at another step, no more (measured 5 of 5; tests/README.md).
+    // redraws tactile noise at other instants, so it may lose runs to the stop rule firing at
+    // another step: at most MAX_PROTOCOL_SHORTFALL (see there; tests/README.md).
     let (sim_met, hw_met) = (sim["met"].as_u64().unwrap(), hw["met"].as_u64().unwrap());
     assert!(
         sim_met >= SIM_MIN_MET,
