@@ -79,6 +79,19 @@ fn ns_of(time_s: f64) -> u64 {
     }
 }
 
+/// One schema and one channel per entry of [`TOPICS`]; the channel ids.
+fn add_channels<W: std::io::Write + std::io::Seek>(
+    writer: &mut mcap::Writer<W>,
+    texts: [&str; TOPICS.len()],
+) -> Result<[u16; TOPICS.len()], mcap::McapError> {
+    let mut channels = [0u16; TOPICS.len()];
+    for (i, ((topic, ty), text)) in TOPICS.iter().zip(texts).enumerate() {
+        let schema_id = writer.add_schema(ty, "ros2msg", schemas::schema(text).as_bytes())?;
+        channels[i] = writer.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?;
+    }
+    Ok(channels)
+}
+
 impl McapRecorder {
     /// Create `path` and write the header, schemas and channels; `urdf` is the hand model whose
     /// links `/tf` carries.
@@ -106,20 +119,14 @@ impl McapRecorder {
             schemas::TICK,
             schemas::STEP,
         ];
-        let mut channels = [0u16; TOPICS.len()];
-        let added = (|| {
-            for (i, ((topic, ty), text)) in TOPICS.iter().zip(texts).enumerate() {
-                let schema_id =
-                    writer.add_schema(ty, "ros2msg", schemas::schema(text).as_bytes())?;
-                channels[i] = writer.add_channel(schema_id, topic, "cdr", &BTreeMap::new())?;
+        let channels = match add_channels(&mut writer, texts) {
+            Ok(c) => c,
+            Err(e) => {
+                // See `failed`: a failed mcap writer panics when dropped.
+                std::mem::forget(writer);
+                return Err(write_err(e));
             }
-            Ok(())
-        })();
-        if let Err(e) = added {
-            // See `failed`: a failed mcap writer panics when dropped.
-            std::mem::forget(writer);
-            return Err(write_err(e));
-        }
+        };
         Ok(McapRecorder {
             path: path.to_path_buf(),
             writer: Some(writer),
