@@ -1,12 +1,13 @@
 //! One manipulation step of the controller: sensed FK of both contacts, Qc, and the plan
 //! (force regulation, independent step, expected contacts, follower IK, friction test).
-//! Target: under 2 microseconds.
+//! Target: under 2 microseconds, also with the online gradient estimator.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::controller::{
-    Controller, ControllerParams, Observation, StepInput, alternating_independent, plan_step,
+    Controller, ControllerParams, GradientSource, MeasureKind, Observation, QualityParams,
+    StepInput, alternating_independent, plan_step,
 };
-use sdh2_testbed::grasp::comfort_index;
+use sdh2_testbed::grasp::{BaseMeasure, Weights, comfort_index};
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
 use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::tactile::PadContact;
@@ -76,6 +77,47 @@ fn bench(c: &mut Criterion) {
                 let mut ctl = Controller::new(params.clone()).unwrap_or_else(|e| panic!("{e}"));
                 ctl.update(&obs); // opened
                 ctl.update(&obs); // grasped -> settling
+                ctl
+            },
+            |mut ctl| ctl.update(black_box(&obs)),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    // The same tick driven by a measure without a closed form, with the online gradient:
+    // all four built-in measures, one RLS update and the planned step along the estimate.
+    // The tick is taken after a few steps, so that the estimator has samples.
+    let online = ControllerParams {
+        quality: QualityParams::new(
+            MeasureKind::Weighted,
+            Some(
+                Weights::from_pairs(&[
+                    (BaseMeasure::Comfort, 1.0),
+                    (BaseMeasure::FrictionMargin, 0.5),
+                    (BaseMeasure::Manipulability, 0.5),
+                ])
+                .unwrap_or_else(|e| panic!("{e}")),
+            ),
+            GradientSource::Online,
+        )
+        .unwrap_or_else(|e| panic!("{e}")),
+        ..params.clone()
+    };
+    c.bench_function("controller_update_sensing_tick_online_gradient", |b| {
+        b.iter_batched(
+            || {
+                let mut ctl = Controller::new(online.clone()).unwrap_or_else(|e| panic!("{e}"));
+                ctl.update(&obs); // opened
+                ctl.update(&obs); // grasped -> settling
+                for i in 0..4 {
+                    // Sensing ticks at other joints: the estimator has samples, and the
+                    // measured tick's step from the last one is an RLS update.
+                    let t = f64::from(i + 1) * 0.3;
+                    let qi = PlanarJoints::from_deg([30.0 + t, -5.0 - t, 28.0 + 0.5 * t, -3.0]);
+                    ctl.update(&Observation {
+                        joints: JointVector::ZERO.with_planar(qi),
+                        ..obs
+                    });
+                }
                 ctl
             },
             |mut ctl| ctl.update(black_box(&obs)),

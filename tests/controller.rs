@@ -57,7 +57,7 @@ fn drive(
                 Event::StepAccepted(r) => log.records.push(*r),
                 Event::Stopped(r) => log.stop = Some(*r),
                 Event::Grasped { .. } => log.grasped = true,
-                Event::Opened | Event::RolesSwapped { .. } => {}
+                Event::Opened | Event::RolesSwapped { .. } | Event::ExplorationUndone { .. } => {}
             }
         }
         w.command(&cmd.targets);
@@ -335,7 +335,7 @@ fn worsened_quality_rolls_back_to_the_previous_contacts() {
     }
     let (reason, targets) = stop.unwrap_or_else(|| panic!("no stop"));
     assert!(
-        matches!(reason, StopReason::QualityWorsened { qc, previous_qc } if qc > previous_qc),
+        matches!(reason, StopReason::QualityWorsened { qc, previous_qc, .. } if qc > previous_qc),
         "{reason:?}"
     );
     // Step 0's accepted command was planned from step 0's targets; the roll-back returns to
@@ -548,7 +548,7 @@ fn role_swap_guard_plans_the_step_again_with_the_other_finger() {
     };
     let (reason, _) = feed_until(&mut c, &worse, stopped);
     assert!(
-        matches!(reason, StopReason::QualityWorsened { qc, previous_qc } if qc > previous_qc),
+        matches!(reason, StopReason::QualityWorsened { qc, previous_qc, .. } if qc > previous_qc),
         "{reason:?}"
     );
 }

@@ -20,6 +20,7 @@ fn records(n: u32) -> Vec<StepRecord> {
                 distance_mm: 46.0,
                 commanded_distance_mm: 46.0,
                 planned_distance_mm: 46.0,
+                quality: Default::default(),
             }
         })
         .collect()

@@ -100,6 +100,7 @@ fn record(path: &Path) {
                 distance_mm: 46.0,
                 commanded_distance_mm: 46.0,
                 planned_distance_mm: 46.0,
+                quality: Default::default(),
             })
             .unwrap();
         }

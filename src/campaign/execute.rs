@@ -2,7 +2,7 @@
 //! planned from the campaign seed and its index alone and runs on its own backend, so the
 //! rows do not depend on the job count, the order of completion or the sharding.
 
-use super::row::{RunResult, RunRow, RunStatus};
+use super::row::{QualityOutcome, RunResult, RunRow, RunStatus};
 use super::sample::{format_value, plan_run};
 use super::spec::Campaign;
 use crate::backend::HandBackend;
@@ -95,6 +95,15 @@ pub fn execute_run(c: &Campaign, index: u64, factory: &dyn BackendFactory) -> (R
                             expected_met: s.expected_met,
                             steps: s.steps,
                             qc: s.qc.first().zip(s.qc.last()).map(|(a, b)| (*a, *b)),
+                            quality: QualityOutcome {
+                                measure: s.quality_measure.clone(),
+                                driving: s
+                                    .quality
+                                    .first()
+                                    .zip(s.quality.last())
+                                    .map(|(a, b)| (*a, *b)),
+                                finals: outcome.records.last().map(|r| r.quality.measures),
+                            },
                             sim_time_s: s.sim_time_s,
                         });
                     }

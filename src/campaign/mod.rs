@@ -20,8 +20,8 @@ pub use report::{
     Quantiles, Report, Throughput, failure_kind, peak_rss_mib, quantile, wilson_interval,
 };
 pub use row::{
-    OUTCOME_COLUMNS, RowAppender, RowsError, RunResult, RunRow, RunStatus, header, read_rows,
-    write_rows,
+    OUTCOME_COLUMNS, QualityOutcome, RowAppender, RowsError, RunResult, RunRow, RunStatus, header,
+    read_rows, write_rows,
 };
 pub use sample::{RunPlan, format_value, plan_run};
 pub use spec::{

@@ -136,6 +136,26 @@ impl FieldPath {
         }
     }
 
+    /// Add the key the path names to its parent table, which must exist, when the key is
+    /// absent (a scenario key left at its default); `None` when the path is not such a key.
+    pub fn insert(&self, root: &mut toml::Table, value: toml::Value) -> Option<()> {
+        let (Segment::Key(last), parents) = self.segments.split_last()? else {
+            return None;
+        };
+        let mut table = root;
+        for seg in parents {
+            table = match seg {
+                Segment::Key(k) => table.get_mut(k)?.as_table_mut()?,
+                Segment::Index(_) => return None,
+            };
+        }
+        if table.contains_key(last) {
+            return None;
+        }
+        table.insert(last.clone(), value);
+        Some(())
+    }
+
     fn missing(&self, at: usize, found: Option<&toml::Value>) -> PathError {
         let prefix = self.prefix(at + 1);
         let why = match (found, &self.segments[at]) {

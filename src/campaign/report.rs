@@ -35,8 +35,8 @@ pub fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
     Some(sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo]))
 }
 
-/// Quantiles of the Qc drop fraction over `ok` runs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Quantiles of a fraction (the Qc drop, the driving measure's improvement) over `ok` runs.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Quantiles {
     /// 5 %.
     pub p05: Option<f64>,
@@ -118,6 +118,15 @@ pub struct Report {
     pub qc_drop_fraction: Quantiles,
     /// Median of accepted steps over carried-out runs.
     pub steps_median: Option<f64>,
+    /// The quality measure driving the runs (that of the first carried-out run).
+    #[serde(default)]
+    pub quality_measure: Option<String>,
+    /// Quantiles of (Q0 - QN) / Q0 of the driving measure over carried-out runs with a grasp.
+    #[serde(default)]
+    pub quality_improvement_fraction: Quantiles,
+    /// Median final value of every built-in measure over carried-out runs with a grasp.
+    #[serde(default)]
+    pub final_measures_median: BTreeMap<String, Option<f64>>,
     /// Unmet expectations, counted by their kind (the first words of each failure).
     pub failure_kinds: BTreeMap<String, u64>,
     /// Speed of this invocation.
@@ -169,8 +178,22 @@ impl Report {
         let mut drops: Vec<f64> = Vec::new();
         let mut steps: Vec<f64> = Vec::new();
         let mut dropped = 0;
+        let mut improvements: Vec<f64> = Vec::new();
+        let mut finals: [Vec<f64>; 4] = Default::default();
+        let mut quality_measure = None;
         for r in &ok_rows {
             let Some(res) = &r.result else { continue };
+            if quality_measure.is_none() && !res.quality.measure.is_empty() {
+                quality_measure = Some(res.quality.measure.clone());
+            }
+            if let Some(d) = res.quality.improvement_fraction().filter(|d| d.is_finite()) {
+                improvements.push(d);
+            }
+            if let Some(m) = res.quality.finals {
+                for (v, x) in finals.iter_mut().zip(m) {
+                    v.push(x);
+                }
+            }
             *stop_reasons.entry(res.stop_reason.clone()).or_insert(0) += 1;
             dropped += u64::from(res.object_dropped);
             steps.push(f64::from(res.steps));
@@ -185,6 +208,16 @@ impl Report {
         }
         drops.sort_by(f64::total_cmp);
         steps.sort_by(f64::total_cmp);
+        improvements.sort_by(f64::total_cmp);
+        let final_measures_median = crate::grasp::BaseMeasure::ALL
+            .iter()
+            .zip(finals.iter_mut())
+            .map(|(m, v)| {
+                v.sort_by(f64::total_cmp);
+                (m.name().to_owned(), quantile(v, 0.5))
+            })
+            .collect();
+        let qi = |p| quantile(&improvements, p);
         let q = |p| quantile(&drops, p);
         Report {
             campaign: campaign.to_owned(),
@@ -209,6 +242,15 @@ impl Report {
                 p95: q(0.95),
             },
             steps_median: quantile(&steps, 0.5),
+            quality_measure,
+            quality_improvement_fraction: Quantiles {
+                p05: qi(0.05),
+                p25: qi(0.25),
+                p50: qi(0.5),
+                p75: qi(0.75),
+                p95: qi(0.95),
+            },
+            final_measures_median,
             failure_kinds,
             throughput,
         }
@@ -255,6 +297,28 @@ impl Report {
             opt(q.p05),
             opt(q.p95)
         ));
+        if let Some(m) = self.quality_measure.as_deref().filter(|m| *m != "comfort") {
+            let q = &self.quality_improvement_fraction;
+            s.push_str(&format!(
+                "  {m} improvement: median {} (5% {}, 95% {})\n",
+                opt(q.p50),
+                opt(q.p05),
+                opt(q.p95)
+            ));
+        }
+        let finals: Vec<String> = self
+            .final_measures_median
+            .iter()
+            .map(|(k, v)| {
+                format!(
+                    "{k} {}",
+                    v.map_or_else(|| "n/a".to_owned(), |x| format!("{x:.4}"))
+                )
+            })
+            .collect();
+        if !finals.is_empty() {
+            s.push_str(&format!("  final medians: {}\n", finals.join(", ")));
+        }
         for (k, v) in &self.failure_kinds {
             s.push_str(&format!("  unmet:   {v} x {k}\n"));
         }

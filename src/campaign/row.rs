@@ -46,8 +46,31 @@ pub struct RunResult {
     pub steps: u32,
     /// Qc at step 0 and at the last accepted step (none without a grasp).
     pub qc: Option<(f64, f64)>,
+    /// The driving quality measure and every measure's final value.
+    pub quality: QualityOutcome,
     /// Backend time of the run, s.
     pub sim_time_s: f64,
+}
+
+/// The quality measures of one run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct QualityOutcome {
+    /// The measure driving the run (`comfort` by default).
+    pub measure: String,
+    /// Its value at step 0 and at the last accepted step (none without a grasp).
+    pub driving: Option<(f64, f64)>,
+    /// [comfort, friction_margin, manipulability, joint_limit_distance] at the last accepted
+    /// step (none without a grasp).
+    pub finals: Option<[f64; 4]>,
+}
+
+impl QualityOutcome {
+    /// (Q0 - QN) / Q0 of the driving measure, when there was a grasp and Q0 > 0.
+    pub fn improvement_fraction(&self) -> Option<f64> {
+        self.driving
+            .filter(|(q0, _)| *q0 > 0.0)
+            .map(|(q0, qn)| (q0 - qn) / q0)
+    }
 }
 
 impl RunResult {
@@ -86,7 +109,7 @@ impl RunRow {
 }
 
 /// The fixed columns after `run`, `seed` and the varied paths.
-pub const OUTCOME_COLUMNS: [&str; 11] = [
+pub const OUTCOME_COLUMNS: [&str; 18] = [
     "status",
     "stop_reason",
     "object_dropped",
@@ -95,6 +118,13 @@ pub const OUTCOME_COLUMNS: [&str; 11] = [
     "qc_initial",
     "qc_final",
     "qc_drop_fraction",
+    "quality_measure",
+    "quality_initial",
+    "quality_final",
+    "final_comfort",
+    "final_friction_margin",
+    "final_manipulability",
+    "final_joint_limit_distance",
     "sim_time_s",
     "wall_s",
     "failure",
@@ -126,6 +156,12 @@ impl RunRow {
         f.push(opt(r.and_then(|r| r.qc).map(|q| q.0)));
         f.push(opt(r.and_then(|r| r.qc).map(|q| q.1)));
         f.push(opt(r.and_then(RunResult::qc_drop_fraction)));
+        f.push(opt(r.map(|r| r.quality.measure.clone())));
+        f.push(opt(r.and_then(|r| r.quality.driving).map(|q| q.0)));
+        f.push(opt(r.and_then(|r| r.quality.driving).map(|q| q.1)));
+        for i in 0..4 {
+            f.push(opt(r.and_then(|r| r.quality.finals).map(|m| m[i])));
+        }
         f.push(opt(r.map(|r| r.sim_time_s)));
         f.push(self.wall_s.to_string());
         f.push(self.failure.clone());
@@ -193,13 +229,33 @@ fn parse_row(rec: &csv::StringRecord, n_values: usize) -> Result<RunRow, String>
             (Some(a), Some(b)) => Some((a, b)),
             _ => None,
         };
+        let driving = match (
+            num(o + 9, "quality_initial")?,
+            num(o + 10, "quality_final")?,
+        ) {
+            (Some(a), Some(b)) => Some((a, b)),
+            _ => None,
+        };
+        let mut finals = [0.0; 4];
+        let mut have = 0;
+        for (i, name) in OUTCOME_COLUMNS[11..15].iter().enumerate() {
+            if let Some(v) = num(o + 11 + i, name)? {
+                finals[i] = v;
+                have += 1;
+            }
+        }
         Some(RunResult {
             stop_reason: get(o + 1).to_owned(),
             object_dropped: flag(o + 2, "object_dropped")?,
             expected_met: met,
             steps,
             qc,
-            sim_time_s: num(o + 8, "sim_time_s")?.unwrap_or(0.0),
+            quality: QualityOutcome {
+                measure: get(o + 8).to_owned(),
+                driving,
+                finals: (have == 4).then_some(finals),
+            },
+            sim_time_s: num(o + 15, "sim_time_s")?.unwrap_or(0.0),
         })
     } else {
         None
@@ -210,8 +266,8 @@ fn parse_row(rec: &csv::StringRecord, n_values: usize) -> Result<RunRow, String>
         values,
         status,
         result,
-        wall_s: num(o + 9, "wall_s")?.unwrap_or(0.0),
-        failure: get(o + 10).to_owned(),
+        wall_s: num(o + 16, "wall_s")?.unwrap_or(0.0),
+        failure: get(o + 17).to_owned(),
     })
 }
 
@@ -337,6 +393,11 @@ mod tests {
                 expected_met: true,
                 steps: 17,
                 qc: Some((0.0421337, 1.0 / 3.0)),
+                quality: QualityOutcome {
+                    measure: "manipulability".into(),
+                    driving: Some((0.5, 0.1 + 0.2)),
+                    finals: Some([0.04, 1.0 / 7.0, 0.1 + 0.2, 0.25]),
+                },
                 sim_time_s: 25.05,
             }),
             wall_s: 0.5,

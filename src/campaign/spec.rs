@@ -189,13 +189,23 @@ pub fn parse_campaign(text: &str, path: &Path) -> Result<Campaign, CampaignError
     let mut set = Vec::new();
     for (key, value) in set_entries {
         let p = field(&here, &key)?;
-        let old = p
-            .get(&base)
-            .map_err(|e| here.at(key.span().start, e.to_string()))?;
-        let value = conform(old, value.get_ref().clone())
-            .map_err(|m| here.at(value.span().start, format!("{p}: {m}")))?;
-        p.set(&mut base, value.clone())
-            .map_err(|e| here.at(key.span().start, e.to_string()))?;
+        let value = match p.get(&base) {
+            Ok(old) => {
+                let value = conform(old, value.get_ref().clone())
+                    .map_err(|m| here.at(value.span().start, format!("{p}: {m}")))?;
+                p.set(&mut base, value.clone())
+                    .map_err(|e| here.at(key.span().start, e.to_string()))?;
+                value
+            }
+            // A key the base scenario leaves at its default (its table exists): added, and
+            // checked with the whole scenario below.
+            Err(e) => {
+                let value = value.get_ref().clone();
+                p.insert(&mut base, value.clone())
+                    .ok_or_else(|| here.at(key.span().start, e.to_string()))?;
+                value
+            }
+        };
         set.push((p, value));
     }
     if !set.is_empty() {

@@ -1,10 +1,12 @@
 //! The phases of Algorithm 1: open, grasp (close until F >= Fd), manipulate step by step
 //! (independent/follower alternation), roll back on worsened quality, done.
 
+use super::gradient::OnlineGradient;
 use super::params::{ControllerParams, ParamError};
-use super::plan::{StepInput, StepPlan, alternating_independent, plan_step};
-use super::types::{Command, Event, Observation, StepRecord, StopReason, deg4};
-use crate::grasp::{comfort_index, contact_distance_mm};
+use super::plan::{StepInput, StepPlan, alternating_independent, plan_step, plan_step_along};
+use super::quality::GradientSource;
+use super::types::{Command, Event, Observation, QualityRecord, StepRecord, StopReason, deg4};
+use crate::grasp::{BaseMeasure, GraspState, QualityMeasure, comfort_index, contact_distance_mm};
 use crate::hand::{Axis, Finger, JointVector, PlanarJoints};
 use crate::kinematics::fk;
 
@@ -46,6 +48,18 @@ struct Accepted {
     commanded: PlanarJoints,
     /// What the step after it was planned from.
     input: StepInput,
+    /// The sensed grasp the quality measures were evaluated on.
+    state: GraspState,
+}
+
+/// How the next step's independent finger moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Direction {
+    /// The direction (proximal, distal); `None`: the paper's per-joint step toward 0.
+    along: Option<[f64; 2]>,
+    estimate: Option<[f64; 2]>,
+    truth: Option<[f64; 2]>,
+    exploratory: bool,
 }
 
 /// Algorithm 1 as a pure state machine. Feed it one [`Observation`] per control tick.
@@ -68,6 +82,14 @@ pub struct Controller {
     k: u32,
     prev_joints: Option<JointVector>,
     stop_requested: bool,
+    /// The online gradient estimate (`gradient = "online"` only).
+    estimator: Option<OnlineGradient>,
+    /// The step being settled was planned as exploratory.
+    exploring: bool,
+    /// Exploratory steps undone in a row.
+    explore_retries: u32,
+    /// Exploratory steps planned so far (their side alternates).
+    explorations: u32,
 }
 
 fn max_abs_diff_deg(a: &PlanarJoints, b: &PlanarJoints) -> f64 {
@@ -83,6 +105,8 @@ impl Controller {
     pub fn new(params: ControllerParams) -> Result<Self, ParamError> {
         params.validate()?;
         let commanded = PlanarJoints::from_deg(params.open_deg);
+        let estimator = (params.quality.gradient == GradientSource::Online)
+            .then(|| OnlineGradient::new(params.quality.online.forgetting));
         Ok(Controller {
             params,
             phase: Phase::Opening,
@@ -96,6 +120,10 @@ impl Controller {
             k: 0,
             prev_joints: None,
             stop_requested: false,
+            estimator,
+            exploring: false,
+            explore_retries: 0,
+            explorations: 0,
         })
     }
 
@@ -223,7 +251,8 @@ impl Controller {
                 };
                 let mut input = last.input;
                 input.independent = alternating_independent(input.k, self.role_shift);
-                match plan_step(&self.params, &input) {
+                let dir = self.direction(&last.state, input.independent);
+                match self.plan(&input, &dir) {
                     Ok(plan) => self.start_step(input.k, &plan, Vec::new()),
                     // The paper's rule would have stopped on the worsening: report that.
                     Err(_) => self.finish(reason, Vec::new()),
@@ -314,7 +343,21 @@ impl Controller {
         let qc = comfort_index(&q);
         let distance_mm = contact_distance_mm(c1.point, c2.point);
         let forces = obs.pads.map(|c| c.force_n);
-        let record = StepRecord {
+        let state = GraspState {
+            joints: q,
+            points_mm: [c1.point, c2.point],
+            normals: [c1.normal, c2.normal],
+            cgx_mm: cgx,
+            grasp_force_n: 0.5 * (forces[0] + forces[1]),
+            mu: p.mu,
+        };
+        let measure = *p.quality.measure();
+        let value = if p.quality.is_paper_default() {
+            qc
+        } else {
+            measure.value(&state)
+        };
+        let mut record = StepRecord {
             k: self.k,
             qc,
             joints_deg: deg4(&q),
@@ -327,9 +370,14 @@ impl Controller {
             distance_mm,
             commanded_distance_mm: contact_distance_mm(k1.point, k2.point),
             planned_distance_mm: self.planned_distance_mm.unwrap_or(distance_mm),
+            quality: QualityRecord {
+                value,
+                measures: BaseMeasure::ALL.map(|m| m.value(&state)),
+                ..QualityRecord::default()
+            },
         };
         if let Some(prev) = self.last
-            && qc > prev.record.qc + p.qc_tolerance
+            && value > prev.record.quality.value + p.qc_tolerance
         {
             if self.resenses < p.worsening_resenses {
                 // The named guard: settle once more and read again before believing it.
@@ -337,12 +385,25 @@ impl Controller {
                 self.phase = Phase::Settling { ticks: 0 };
                 return self.command(Vec::new());
             }
+            self.learn(&prev, &q, value);
             let reason = StopReason::QualityWorsened {
-                previous_qc: prev.record.qc,
-                qc,
+                previous_qc: prev.record.quality.value,
+                qc: value,
+                measure: measure.name(),
             };
             self.commanded = prev.commanded;
             self.planned_distance_mm = Some(prev.record.planned_distance_mm);
+            if self.exploring && self.explore_retries < p.quality.online.max_explore_retries {
+                // An exploratory step is a measurement: undo it and plan the step again
+                // with what it taught the estimator.
+                self.explore_retries += 1;
+                self.phase = Phase::Retrying { ticks: 0, reason };
+                let event = Event::ExplorationUndone {
+                    k: prev.record.k,
+                    rejected: value,
+                };
+                return self.command(vec![event]);
+            }
             if p.swap_roles_on_worsening && !self.retrying {
                 // The named guard: try the same step with the roles swapped first.
                 self.retrying = true;
@@ -358,8 +419,12 @@ impl Controller {
             self.phase = Phase::RollingBack { ticks: 0, reason };
             return self.command(Vec::new());
         }
+        if let Some(prev) = self.last {
+            self.learn(&prev, &q, value);
+        }
         self.resenses = 0;
         self.retrying = false;
+        self.explore_retries = 0;
         let input = StepInput {
             k: self.k,
             independent: alternating_independent(self.k, self.role_shift),
@@ -368,18 +433,93 @@ impl Controller {
             grasp_force_n: record.grasp_force_n,
             distance_mm,
         };
+        let dir = self.direction(&state, input.independent);
+        record.quality.gradient_estimate = dir.estimate;
+        record.quality.gradient_true = dir.truth;
+        record.quality.exploratory = dir.exploratory;
         self.last = Some(Accepted {
             record,
             commanded: self.commanded,
             input,
+            state,
         });
         let events = vec![Event::StepAccepted(record)];
         if self.k >= p.max_steps {
             return self.finish(StopReason::StepLimit { steps: self.k }, events);
         }
-        match plan_step(&p, &input) {
+        match self.plan(&input, &dir) {
             Ok(plan) => self.start_step(input.k, &plan, events),
             Err(reason) => self.finish(reason, events),
+        }
+    }
+
+    /// Feed the online estimator the step from accepted `prev` to the sensed `q`, `value`.
+    fn learn(&mut self, prev: &Accepted, q: &PlanarJoints, value: f64) {
+        if let Some(est) = self.estimator.as_mut() {
+            let a = q.to_deg();
+            let b = prev.input.joints.to_deg();
+            est.update(
+                [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]],
+                value - prev.record.quality.value,
+            );
+        }
+    }
+
+    /// The independent finger's move for the step planned at `state`.
+    fn direction(&mut self, state: &GraspState, independent: Finger) -> Direction {
+        let q = &self.params.quality;
+        let truth = q.measure().gradient(state, independent);
+        if q.is_paper_default() {
+            return Direction {
+                along: None,
+                estimate: None,
+                truth,
+                exploratory: false,
+            };
+        }
+        let Some(est) = self.estimator else {
+            return Direction {
+                along: Some(truth.map_or([0.0; 2], |g| [-g[0], -g[1]])),
+                estimate: None,
+                truth,
+                exploratory: false,
+            };
+        };
+        let o = q.online;
+        let g = est.finger_gradient_per_rad(independent);
+        let exploratory =
+            est.samples() < o.warmup_steps || est.last_relative_error() > o.poor_error_fraction;
+        let norm = g[0].hypot(g[1]);
+        let mut d = if norm > 0.0 {
+            [-g[0] / norm, -g[1] / norm]
+        } else {
+            // Nothing known yet about this finger: probe along its proximal joint.
+            [1.0, 0.0]
+        };
+        if exploratory {
+            let side = if self.explorations.is_multiple_of(2) {
+                1.0
+            } else {
+                -1.0
+            };
+            self.explorations += 1;
+            let (s, c) = (side * o.explore_angle_deg.to_radians()).sin_cos();
+            d = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
+        }
+        Direction {
+            along: Some(d),
+            estimate: Some(g),
+            truth,
+            exploratory,
+        }
+    }
+
+    /// Plan from `input` with the independent finger moving as `dir` says.
+    fn plan(&mut self, input: &StepInput, dir: &Direction) -> Result<StepPlan, StopReason> {
+        self.exploring = dir.exploratory;
+        match dir.along {
+            None => plan_step(&self.params, input),
+            Some(d) => plan_step_along(&self.params, input, d),
         }
     }
 

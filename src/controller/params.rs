@@ -1,5 +1,6 @@
 //! Every constant of Algorithm 1, with the paper's values as defaults where it gives them.
 
+use super::quality::QualityParams;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -81,6 +82,10 @@ pub struct ControllerParams {
     pub open_tolerance_deg: f64,
     /// When a move counts as finished.
     pub settle: SettleParams,
+    /// The quality measure Algorithm 1 descends and where its gradient comes from
+    /// (`[controller.quality]`). Default: the paper's `comfort` (Qc) with its analytic step.
+    #[serde(default)]
+    pub quality: QualityParams,
 }
 
 impl Default for ControllerParams {
@@ -106,6 +111,7 @@ impl Default for ControllerParams {
             thumb_park_deg: [-90.0, 0.0],
             open_tolerance_deg: 1.0,
             settle: SettleParams::default(),
+            quality: QualityParams::default(),
         }
     }
 }
@@ -208,6 +214,9 @@ impl ControllerParams {
                 ),
             });
         }
+        self.quality
+            .check_ranges()
+            .map_err(|(field, problem)| ParamError { field, problem })?;
         Ok(())
     }
 }

@@ -86,8 +86,48 @@ pub fn alternating_independent(k: u32, shift: u32) -> Finger {
     }
 }
 
-/// Plan step k -> k+1, or say why the hand cannot move.
+/// Plan step k -> k+1 with the paper's independent step (each joint `joint_step_deg` toward
+/// 0, Eq. 19-20), or say why the hand cannot move.
 pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
+    let step = p.joint_step_deg.to_radians();
+    let (ip, id) = input.joints.finger(input.independent);
+    plan_with_independent(p, input, (toward_zero(ip, step), toward_zero(id, step)))
+}
+
+/// Plan step k -> k+1 with the independent finger stepping `joint_step_deg` along
+/// `direction` = (proximal, distal), any length (normalised here; a zero direction leaves
+/// the independent finger where it is). The rest is Algorithm 1's, as in [`plan_step`].
+pub fn plan_step_along(
+    p: &ControllerParams,
+    input: &StepInput,
+    direction: [f64; 2],
+) -> Result<StepPlan, StopReason> {
+    let step = p.joint_step_deg.to_radians();
+    let (ip, id) = input.joints.finger(input.independent);
+    let norm = direction[0].hypot(direction[1]);
+    let (dp, dd) = if norm > 0.0 && norm.is_finite() {
+        (step * direction[0] / norm, step * direction[1] / norm)
+    } else {
+        (0.0, 0.0)
+    };
+    let (np, nd) = (ip + dp, id + dd);
+    let limit = std::f64::consts::FRAC_PI_2;
+    if np.abs() > limit || nd.abs() > limit {
+        // The workspace check of Algorithm 1, for the independent finger's own step.
+        return Err(StopReason::UnreachableContact {
+            finger: input.independent,
+        });
+    }
+    plan_with_independent(p, input, (np, nd))
+}
+
+/// The rest of the plan once the independent finger's new joints are chosen: force
+/// regulation, expected contacts, follower IK, and the friction, workspace and step checks.
+fn plan_with_independent(
+    p: &ControllerParams,
+    input: &StepInput,
+    (ip, id): (f64, f64),
+) -> Result<StepPlan, StopReason> {
     let ind = input.independent;
     let fol = ind.other();
     let action = force_action(p, input.grasp_force_n);
@@ -97,10 +137,6 @@ pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, St
         ForceAction::Release => p.lambda_mm,
     };
     let d_next = (input.distance_mm + delta).max(0.0);
-
-    let step = p.joint_step_deg.to_radians();
-    let (ip, id) = input.joints.finger(ind);
-    let (ip, id) = (toward_zero(ip, step), toward_zero(id, step));
     let cgx_ind = input.cgx_mm[ind.index()];
     let cgx_fol = input.cgx_mm[fol.index()];
     let lost = |finger| StopReason::ContactLost { finger };

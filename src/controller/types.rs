@@ -36,6 +36,14 @@ pub enum Event {
     },
     /// A manipulation step was sensed and accepted.
     StepAccepted(StepRecord),
+    /// An exploratory step of the online gradient worsened the measure: the hand moves back
+    /// to accepted step `k`'s contacts and plans that step again with the updated estimate.
+    ExplorationUndone {
+        /// The accepted step planned from again.
+        k: u32,
+        /// The driving measure's value at the undone step.
+        rejected: f64,
+    },
     /// The role-swap guard: the step from accepted step `k` worsened Qc (to `rejected_qc`);
     /// the hand moves back and plans it again with `independent` as the independent finger.
     RolesSwapped {
@@ -78,6 +86,25 @@ pub struct StepRecord {
     pub commanded_distance_mm: f64,
     /// d_k as planned at step k-1 (d_(k-1) + delta_d of Eq. 18; d_0 at k = 0), mm.
     pub planned_distance_mm: f64,
+    /// The quality measures at this step and the gradient the next step was planned with.
+    pub quality: QualityRecord,
+}
+
+/// Every built-in measure at one step, and the driving measure's gradient.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct QualityRecord {
+    /// The driving measure's value (equals `qc` under the default `comfort`).
+    pub value: f64,
+    /// [comfort, friction_margin, manipulability, joint_limit_distance] (the order of
+    /// `grasp::BaseMeasure::ALL`).
+    pub measures: [f64; 4],
+    /// d Q / d (proximal, distal) of the step's independent finger, per rad, as the online
+    /// estimator had it when planning the next step (`None` with an analytic gradient).
+    pub gradient_estimate: Option<[f64; 2]>,
+    /// The same from the measure's closed form, where it has one.
+    pub gradient_true: Option<[f64; 2]>,
+    /// The next step was planned as an exploratory step of the online estimator.
+    pub exploratory: bool,
 }
 
 impl StepRecord {
@@ -90,12 +117,15 @@ impl StepRecord {
 /// Why the controller stopped. Every stop has one.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StopReason {
-    /// Qc rose over the previous step; the fingers were moved back to the previous contacts.
+    /// The driving quality measure (Qc by default) rose over the previous step; the fingers
+    /// were moved back to the previous contacts.
     QualityWorsened {
-        /// Qc of the last accepted step.
+        /// The measure's value at the last accepted step.
         previous_qc: f64,
-        /// The worse Qc that was sensed.
+        /// The worse value that was sensed.
         qc: f64,
+        /// The driving measure's name (`comfort` = Qc).
+        measure: &'static str,
     },
     /// The expected contacts would leave a friction cone.
     FrictionLimit {
@@ -167,10 +197,15 @@ impl StopReason {
 impl fmt::Display for StopReason {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            StopReason::QualityWorsened { previous_qc, qc } => {
+            StopReason::QualityWorsened {
+                previous_qc,
+                qc,
+                measure,
+            } => {
+                let name = if *measure == "comfort" { "Qc" } else { measure };
                 write!(
                     f,
-                    "quality worsened (Qc {previous_qc:.5} -> {qc:.5}); moved back to the previous contacts"
+                    "quality worsened ({name} {previous_qc:.5} -> {qc:.5}); moved back to the previous contacts"
                 )
             }
             StopReason::FrictionLimit {

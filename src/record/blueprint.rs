@@ -11,6 +11,9 @@ pub fn blueprint() -> Blueprint {
     let scene = Spatial3DView::new("hand and object").with_origin(paths::WORLD);
     let step_plots = Vertical::new([
         TimeSeriesView::new("Qc").with_origin("/step/qc").into(),
+        TimeSeriesView::new("quality measures")
+            .with_contents(["/step/quality", "/step/measures/**"])
+            .into(),
         TimeSeriesView::new("joints (deg)")
             .with_origin("/step/joints_deg")
             .into(),

@@ -29,6 +29,23 @@ pub const RUN_INFO: &str = "run_info";
 
 /// Qc per step.
 pub const STEP_QC: &str = "step/qc";
+/// The driving quality measure per step.
+pub const STEP_QUALITY: &str = "step/quality";
+/// Every built-in single measure per step (order of `grasp::BaseMeasure::ALL`).
+pub const STEP_MEASURES: [&str; 4] = [
+    "step/measures/comfort",
+    "step/measures/friction_margin",
+    "step/measures/manipulability",
+    "step/measures/joint_limit_distance",
+];
+/// The independent finger's gradient (proximal, distal) per step, per rad: online estimate.
+pub const STEP_GRADIENT_ESTIMATE: [&str; 2] = [
+    "step/gradient/estimate/proximal",
+    "step/gradient/estimate/distal",
+];
+/// The same from the measure's closed form.
+pub const STEP_GRADIENT_TRUE: [&str; 2] =
+    ["step/gradient/true/proximal", "step/gradient/true/distal"];
 /// theta2, theta3, theta5, theta6 per step, deg.
 pub const STEP_JOINTS: [&str; 4] = [
     "step/joints_deg/theta2",

@@ -128,7 +128,8 @@ impl Recorder {
     }
 
     /// Log one accepted manipulation step on the `step` timeline: Qc, the four joints (deg),
-    /// grasp force, pad forces and barycenters, d and the commanded distance.
+    /// grasp force, pad forces and barycenters, d, every quality measure, the gradient (online
+    /// estimate and closed form, where there are) and the commanded distance.
     pub fn log_step(&mut self, step: &StepRecord) -> Result<(), RecordError> {
         self.rec.set_time_sequence(STEP_TIMELINE, i64::from(step.k));
         self.scalar(paths::STEP_QC, step.qc)?;
@@ -146,6 +147,20 @@ impl Recorder {
             self.scalar(path, value)?;
         }
         self.scalar(paths::STEP_DISTANCE, step.distance_mm)?;
+        self.scalar(paths::STEP_QUALITY, step.quality.value)?;
+        for (path, value) in paths::STEP_MEASURES.iter().zip(step.quality.measures) {
+            self.scalar(path, value)?;
+        }
+        let q = &step.quality;
+        for (slots, g) in [
+            (paths::STEP_GRADIENT_ESTIMATE, q.gradient_estimate),
+            (paths::STEP_GRADIENT_TRUE, q.gradient_true),
+        ] {
+            if let Some(g) = g {
+                self.scalar(slots[0], g[0])?;
+                self.scalar(slots[1], g[1])?;
+            }
+        }
         self.scalar(paths::STEP_COMMANDED_DISTANCE, step.commanded_distance_mm)
     }
 

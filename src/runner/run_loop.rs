@@ -166,7 +166,10 @@ fn drive<B: HandBackend + ?Sized>(
                     out.stop = Some(*r);
                     stopped_at = Some(t);
                 }
-                Event::Opened | Event::Grasped { .. } | Event::RolesSwapped { .. } => {}
+                Event::Opened
+                | Event::Grasped { .. }
+                | Event::RolesSwapped { .. }
+                | Event::ExplorationUndone { .. } => {}
             }
         }
         let object = backend.object_state();

@@ -1,8 +1,10 @@
 //! The machine-readable summary of a run (`--summary PATH`) and its short human form.
 
 use super::run_loop::RunOutcome;
-use crate::scenario::{ExpectationCheck, Scenario, check_expectation};
+use crate::grasp::BaseMeasure;
+use crate::scenario::{ExpectationCheck, QualitySeries, Scenario, check_expectation};
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// Everything a script needs to judge or plot a run.
 #[derive(Debug, Clone, Serialize)]
@@ -23,6 +25,17 @@ pub struct RunSummary {
     pub steps: u32,
     /// Qc per accepted step, step 0 first.
     pub qc: Vec<f64>,
+    /// The quality measure driving the run (`[controller.quality] measure`).
+    pub quality_measure: String,
+    /// The driving measure's value per accepted step.
+    pub quality: Vec<f64>,
+    /// Every built-in single measure's value per accepted step, by name.
+    pub measures: BTreeMap<String, Vec<f64>>,
+    /// The online estimate of the driving measure's gradient for each step's independent
+    /// finger, d Q / d (proximal, distal) per rad (`null` with an analytic gradient).
+    pub gradient_estimate: Vec<Option<[f64; 2]>>,
+    /// The same from the measure's closed form (`null` where it has none).
+    pub gradient_true: Vec<Option<[f64; 2]>>,
     /// Sensed [theta2, theta3, theta5, theta6] per accepted step, degrees.
     pub joints_deg: Vec<[f64; 4]>,
     /// Grasp force F per accepted step, N.
@@ -51,13 +64,27 @@ impl RunSummary {
         let r = &outcome.records;
         let qc: Vec<f64> = r.iter().map(|s| s.qc).collect();
         let joints: Vec<[f64; 4]> = r.iter().map(|s| s.joints_deg).collect();
+        let quality: Vec<f64> = r.iter().map(|s| s.quality.value).collect();
+        let measure = scenario.controller.quality.measure().name();
         let check: ExpectationCheck = check_expectation(
             &scenario.expect,
             outcome.stop_name(),
             outcome.object_dropped,
             &qc,
             &joints,
+            QualitySeries {
+                measure,
+                values: &quality,
+            },
         );
+        let measures = BaseMeasure::ALL
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let v: Vec<f64> = r.iter().map(|s| s.quality.measures[i]).collect();
+                (m.name().to_owned(), v)
+            })
+            .collect();
         RunSummary {
             scenario: scenario.name.clone(),
             backend: backend.to_owned(),
@@ -67,6 +94,11 @@ impl RunSummary {
             object_dropped: outcome.object_dropped,
             steps: r.len().saturating_sub(1) as u32,
             qc,
+            quality_measure: measure.to_owned(),
+            quality,
+            measures,
+            gradient_estimate: r.iter().map(|s| s.quality.gradient_estimate).collect(),
+            gradient_true: r.iter().map(|s| s.quality.gradient_true).collect(),
             joints_deg: joints,
             grasp_force_n: r.iter().map(|s| s.grasp_force_n).collect(),
             cgx_mm: r.iter().map(|s| s.cgx_mm).collect(),
@@ -102,6 +134,14 @@ impl RunSummary {
             },
             self.sim_time_s,
         );
+        if self.quality_measure != "comfort"
+            && let (Some(a), Some(b)) = (self.quality.first(), self.quality.last())
+        {
+            s.push_str(&format!(
+                "  quality: {} {a:.4} -> {b:.4}\n",
+                self.quality_measure
+            ));
+        }
         for e in &self.events {
             s.push_str(&format!("  event:  {e}\n"));
         }

@@ -78,7 +78,10 @@ impl Scenario {
 /// Parse and validate scenario text; `path` is used in error messages.
 pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
     let scenario: Scenario = toml::from_str(text).map_err(|e| {
-        let (line, column, source_line) = locate(text, e.span().map_or(0, |s| s.start));
+        let offset = quality_key_offset(text, e.message())
+            .or(e.span().map(|s| s.start))
+            .unwrap_or(0);
+        let (line, column, source_line) = locate(text, offset);
         ScenarioError::Parse {
             path: path.to_owned(),
             line,
@@ -88,6 +91,41 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
         }
     })?;
     validated(scenario, path)
+}
+
+/// The `[controller.quality]` checks that span several keys report `controller.quality.KEY:`;
+/// the parser can only point at the table, so find KEY's own line in it (or the table's
+/// `measure` line when KEY is absent, or the header).
+fn quality_key_offset(text: &str, message: &str) -> Option<usize> {
+    let key = message
+        .trim()
+        .strip_prefix("controller.quality.")?
+        .split(':')
+        .next()?;
+    let mut offset = 0;
+    let mut header = None;
+    let mut found = None;
+    let mut measure = None;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim();
+        if header.is_none() {
+            if t == "[controller.quality]" {
+                header = Some(offset);
+            }
+        } else if t.starts_with('[') {
+            break;
+        } else if let Some(rest) = t.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            found = Some(offset + (line.len() - line.trim_start().len()));
+        } else if let Some(rest) = t.strip_prefix("measure")
+            && rest.trim_start().starts_with('=')
+        {
+            measure = Some(offset + (line.len() - line.trim_start().len()));
+        }
+        offset += line.len();
+    }
+    found.or(measure).or(header)
 }
 
 /// Build and validate a scenario from an already parsed TOML table (a campaign's sampled
@@ -191,6 +229,9 @@ fn validate(s: &Scenario) -> Result<(), (String, String)> {
     }
     if let Some(f) = e.min_qc_drop_fraction {
         range("expect.min_qc_drop_fraction", f, 0.0, 1.0)?;
+    }
+    if let Some(f) = e.min_quality_improvement_fraction {
+        range("expect.min_quality_improvement_fraction", f, 0.0, 1.0)?;
     }
     for (i, ev) in s.events.iter().enumerate() {
         let at = format!("events[{i}]");

@@ -4,7 +4,7 @@ mod expect;
 mod load;
 mod schema;
 
-pub use expect::{ExpectationCheck, check_expectation};
+pub use expect::{ExpectationCheck, QualitySeries, check_expectation};
 pub(crate) use load::locate;
 pub use load::{ScenarioError, parse_scenario, scenario_from_table};
 pub use schema::{

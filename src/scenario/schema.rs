@@ -109,6 +109,10 @@ pub struct Expectation {
     pub min_qc_drop_fraction: Option<f64>,
     /// Every joint ends closer to 0 than it started (sum of |theta| over the four joints).
     pub joints_closer_to_zero: Option<bool>,
+    /// Smallest relative fall of the driving quality measure (`[controller.quality]`) from
+    /// step 0 to the last step, (Q0 - QN) / Q0.
+    #[serde(default)]
+    pub min_quality_improvement_fraction: Option<f64>,
 }
 
 /// When a scripted event fires.

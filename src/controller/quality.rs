@@ -1,0 +1,278 @@
+//! The `[controller.quality]` table: which measure drives Algorithm 1 and where its gradient
+//! comes from. Absent, it is the paper's: `comfort` with its analytic gradient.
+
+use crate::grasp::{BaseMeasure, Measure, Weighted, Weights};
+use serde::{Deserialize, Serialize};
+
+/// The measure a scenario names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeasureKind {
+    /// Qc (Eq. 17).
+    #[default]
+    Comfort,
+    /// Friction-cone margin of the two contacts.
+    FrictionMargin,
+    /// Yoshikawa manipulability of both fingers at their contacts.
+    Manipulability,
+    /// Distance of the worst joint to its limit.
+    JointLimitDistance,
+    /// A normalised weighted sum of the above (`terms`).
+    Weighted,
+}
+
+impl MeasureKind {
+    fn single(self) -> Option<BaseMeasure> {
+        match self {
+            MeasureKind::Comfort => Some(BaseMeasure::Comfort),
+            MeasureKind::FrictionMargin => Some(BaseMeasure::FrictionMargin),
+            MeasureKind::Manipulability => Some(BaseMeasure::Manipulability),
+            MeasureKind::JointLimitDistance => Some(BaseMeasure::JointLimitDistance),
+            MeasureKind::Weighted => None,
+        }
+    }
+}
+
+/// Where the descent direction of the independent finger comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientSource {
+    /// The measure's closed form (for `comfort`: the paper's per-joint step toward 0).
+    #[default]
+    Analytic,
+    /// Recursive least squares over the steps the hand has made and sensed.
+    Online,
+}
+
+/// The table as written in the file (checked into [`QualityParams`] when read).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct QualityFile {
+    #[serde(default)]
+    measure: MeasureKind,
+    #[serde(default)]
+    gradient: GradientSource,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    terms: Option<Weights>,
+    #[serde(default = "default_forgetting")]
+    forgetting: f64,
+    #[serde(default = "default_warmup")]
+    warmup_steps: u32,
+    #[serde(default = "default_explore_angle")]
+    explore_angle_deg: f64,
+    #[serde(default = "default_poor_error")]
+    poor_error_fraction: f64,
+    #[serde(default = "default_explore_retries")]
+    max_explore_retries: u32,
+}
+
+fn default_forgetting() -> f64 {
+    0.9
+}
+fn default_warmup() -> u32 {
+    4
+}
+fn default_explore_angle() -> f64 {
+    30.0
+}
+fn default_poor_error() -> f64 {
+    0.5
+}
+fn default_explore_retries() -> u32 {
+    3
+}
+
+/// The online estimator's constants (scenario keys of `[controller.quality]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineParams {
+    /// `forgetting`: RLS forgetting factor in (0, 1]; a sample's weight falls by this factor
+    /// per later sample (0.9: about the last 10 samples count). Default 0.9.
+    pub forgetting: f64,
+    /// `warmup_steps`: the first this many steps are exploratory. Default 4.
+    pub warmup_steps: u32,
+    /// `explore_angle_deg`: an exploratory step turns the estimated descent direction by
+    /// this angle, alternately to either side, so that the samples span both joints.
+    /// Default 30.
+    pub explore_angle_deg: f64,
+    /// `poor_error_fraction`: after the warm-up, a step is exploratory while the estimate's
+    /// last prediction error exceeds this fraction of the measured change. Default 0.5.
+    pub poor_error_fraction: f64,
+    /// `max_explore_retries`: an exploratory step that worsens the measure is undone and
+    /// planned again with the updated estimate, up to this many times in a row; then the
+    /// stop rule applies as to any step. Default 3.
+    pub max_explore_retries: u32,
+}
+
+impl Default for OnlineParams {
+    fn default() -> Self {
+        OnlineParams {
+            forgetting: default_forgetting(),
+            warmup_steps: default_warmup(),
+            explore_angle_deg: default_explore_angle(),
+            poor_error_fraction: default_poor_error(),
+            max_explore_retries: default_explore_retries(),
+        }
+    }
+}
+
+/// The measure driving the run and where its gradient comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "QualityFile", into = "QualityFile")]
+pub struct QualityParams {
+    kind: MeasureKind,
+    measure: Measure,
+    terms: Option<Weights>,
+    /// Analytic or online.
+    pub gradient: GradientSource,
+    /// The online estimator's constants.
+    pub online: OnlineParams,
+}
+
+impl Default for QualityParams {
+    fn default() -> Self {
+        QualityParams {
+            kind: MeasureKind::Comfort,
+            measure: Measure::Single(BaseMeasure::Comfort),
+            terms: None,
+            gradient: GradientSource::Analytic,
+            online: OnlineParams::default(),
+        }
+    }
+}
+
+impl QualityParams {
+    /// `kind` (with `terms` for `weighted` only) and `gradient`, with the default estimator
+    /// constants; the same checks as a scenario file's.
+    pub fn new(
+        kind: MeasureKind,
+        terms: Option<Weights>,
+        gradient: GradientSource,
+    ) -> Result<QualityParams, String> {
+        QualityParams::try_from(QualityFile {
+            measure: kind,
+            gradient,
+            terms,
+            forgetting: default_forgetting(),
+            warmup_steps: default_warmup(),
+            explore_angle_deg: default_explore_angle(),
+            poor_error_fraction: default_poor_error(),
+            max_explore_retries: default_explore_retries(),
+        })
+    }
+
+    /// The measure driving the run.
+    pub fn measure(&self) -> &Measure {
+        &self.measure
+    }
+
+    /// The paper's configuration: `comfort` with the per-joint step toward 0.
+    pub fn is_paper_default(&self) -> bool {
+        self.kind == MeasureKind::Comfort && self.gradient == GradientSource::Analytic
+    }
+
+    /// Range checks of the estimator constants: (field, problem).
+    pub(crate) fn check_ranges(&self) -> Result<(), (&'static str, String)> {
+        let o = &self.online;
+        let bad = |v: f64, lo: &str, hi: &str| format!("must be a number in {lo}, {hi}, got {v}");
+        if !(o.forgetting.is_finite() && o.forgetting > 0.0 && o.forgetting <= 1.0) {
+            return Err(("quality.forgetting", bad(o.forgetting, "(0", "1]")));
+        }
+        if !(o.explore_angle_deg.is_finite() && (0.0..90.0).contains(&o.explore_angle_deg)) {
+            return Err((
+                "quality.explore_angle_deg",
+                bad(o.explore_angle_deg, "[0", "90)"),
+            ));
+        }
+        if !(o.poor_error_fraction.is_finite() && o.poor_error_fraction > 0.0) {
+            return Err((
+                "quality.poor_error_fraction",
+                format!("must be a number above 0, got {}", o.poor_error_fraction),
+            ));
+        }
+        if o.warmup_steps > 1000 {
+            return Err((
+                "quality.warmup_steps",
+                format!("must be at most 1000, got {}", o.warmup_steps),
+            ));
+        }
+        if o.max_explore_retries > 100 {
+            return Err((
+                "quality.max_explore_retries",
+                format!("must be at most 100, got {}", o.max_explore_retries),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl TryFrom<QualityFile> for QualityParams {
+    type Error = String;
+
+    fn try_from(f: QualityFile) -> Result<Self, String> {
+        let measure = match (f.measure.single(), f.terms) {
+            (Some(_), Some(_)) => {
+                return Err(format!(
+                    "controller.quality.terms: only `measure = \"weighted\"` takes terms, this table has measure = \"{}\"",
+                    measure_name(f.measure)
+                ));
+            }
+            (Some(m), None) => Measure::Single(m),
+            (None, None) => {
+                return Err(
+                    "controller.quality.terms: `measure = \"weighted\"` needs terms, e.g. terms = { comfort = 1.0, friction_margin = 0.5 }"
+                        .to_owned(),
+                );
+            }
+            (None, Some(w)) => Measure::Weighted(Weighted::new(w).ok_or_else(|| {
+                "controller.quality.terms: the weights are all 0; at least one must be above 0"
+                    .to_owned()
+            })?),
+        };
+        if f.gradient == GradientSource::Analytic && !measure.has_analytic_gradient() {
+            let without: Vec<&str> = match &measure {
+                Measure::Single(m) => vec![m.name()],
+                Measure::Weighted(w) => w
+                    .terms()
+                    .filter(|(m, _)| !m.has_analytic_gradient())
+                    .map(|(m, _)| m.name())
+                    .collect(),
+            };
+            return Err(format!(
+                "controller.quality.gradient: `analytic` needs a closed-form gradient, which {} has not; use gradient = \"online\"",
+                without.join(", ")
+            ));
+        }
+        Ok(QualityParams {
+            kind: f.measure,
+            measure,
+            terms: f.terms,
+            gradient: f.gradient,
+            online: OnlineParams {
+                forgetting: f.forgetting,
+                warmup_steps: f.warmup_steps,
+                explore_angle_deg: f.explore_angle_deg,
+                poor_error_fraction: f.poor_error_fraction,
+                max_explore_retries: f.max_explore_retries,
+            },
+        })
+    }
+}
+
+fn measure_name(k: MeasureKind) -> &'static str {
+    k.single().map_or("weighted", BaseMeasure::name)
+}
+
+impl From<QualityParams> for QualityFile {
+    fn from(q: QualityParams) -> QualityFile {
+        QualityFile {
+            measure: q.kind,
+            gradient: q.gradient,
+            terms: q.terms,
+            forgetting: q.online.forgetting,
+            warmup_steps: q.online.warmup_steps,
+            explore_angle_deg: q.online.explore_angle_deg,
+            poor_error_fraction: q.online.poor_error_fraction,
+            max_explore_retries: q.online.max_explore_retries,
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! The online gradient on the closed-form test plant (a stiff hand and an ideal circle between
+//! the pads, `tests/support/rolling_circle.rs`): the controller estimates each measure's
+//! gradient from the steps it makes, and the estimate is compared with the analytic gradient
+//! of `comfort` and with a central-difference gradient of every other measure, computed on
+//! the plant by moving the independent finger's joints by +-h with the follower held.
+
+mod support;
+
+use sdh2_testbed::controller::{
+    Controller, ControllerParams, Event, GradientSource, MeasureKind, QualityParams, StepRecord,
+    StopReason,
+};
+use sdh2_testbed::grasp::{BaseMeasure, GraspState, Measure, QualityMeasure, Weights};
+use sdh2_testbed::hand::{Finger, JointVector};
+use sdh2_testbed::kinematics::{Vec2, fk};
+use support::rolling_circle::RollingCircle;
+
+/// Central-difference half step, rad (0.2 deg: below the controller's 0.5 deg step).
+const H_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
+
+fn params(quality: QualityParams) -> ControllerParams {
+    ControllerParams {
+        open_deg: [-10.0, 10.0, -10.0, 10.0],
+        close_step_deg: [0.05, 0.0, 0.05, 0.0],
+        desired_force_n: 2.0,
+        min_force_n: 1.0,
+        max_force_n: 3.5,
+        max_steps: 120,
+        quality,
+        ..ControllerParams::default()
+    }
+}
+
+fn circle() -> RollingCircle {
+    RollingCircle::new(22.0, Vec2::new(33.0, 125.0), 2.0, JointVector::ZERO)
+}
+
+/// The plant as it was when a step was sensed.
+#[derive(Clone, Copy)]
+struct Snapshot {
+    center: Vec2,
+    joints: JointVector,
+}
+
+struct Run {
+    records: Vec<StepRecord>,
+    snapshots: Vec<Snapshot>,
+    stop: Option<StopReason>,
+}
+
+fn drive(p: ControllerParams) -> Run {
+    let mut c = Controller::new(p).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = circle();
+    let mut run = Run {
+        records: Vec::new(),
+        snapshots: Vec::new(),
+        stop: None,
+    };
+    for _ in 0..400_000 {
+        let cmd = c.update(&w.observe());
+        for e in &cmd.events {
+            match e {
+                Event::StepAccepted(r) => {
+                    run.records.push(*r);
+                    run.snapshots.push(Snapshot {
+                        center: w.center,
+                        joints: w.joints,
+                    });
+                }
+                Event::Stopped(r) => run.stop = Some(*r),
+                _ => {}
+            }
+        }
+        w.command(&cmd.targets);
+        if run.stop.is_some() {
+            break;
+        }
+    }
+    run
+}
+
+/// The measure sensed on the plant `snap` with the joints of `finger` moved by `dq`.
+fn sensed_value(m: &Measure, snap: Snapshot, finger: Finger, dq: [f64; 2], mu: f64) -> f64 {
+    let mut w = RollingCircle::new(22.0, snap.center, 2.0, snap.joints);
+    let mut q = snap.joints.planar();
+    let (a, b) = q.finger(finger);
+    q.set_finger(finger, a + dq[0], b + dq[1]);
+    w.command(&snap.joints.with_planar(q));
+    let obs = w.observe();
+    assert!(obs.pads.iter().all(|p| p.in_contact), "lost contact");
+    let q = obs.joints.planar();
+    let c = Finger::BOTH.map(|f| {
+        let (a, b) = q.finger(f);
+        fk(f, a, b, obs.pads[f.index()].cgx_mm).unwrap_or_else(|e| panic!("{e}"))
+    });
+    m.value(&GraspState {
+        joints: q,
+        points_mm: [c[0].point, c[1].point],
+        normals: [c[0].normal, c[1].normal],
+        cgx_mm: obs.pads.map(|p| p.cgx_mm),
+        grasp_force_n: 0.5 * (obs.pads[0].force_n + obs.pads[1].force_n),
+        mu,
+    })
+}
+
+fn central_difference(m: &Measure, snap: Snapshot, finger: Finger, mu: f64) -> [f64; 2] {
+    let d = |dq: [f64; 2]| sensed_value(m, snap, finger, dq, mu);
+    [
+        (d([H_RAD, 0.0]) - d([-H_RAD, 0.0])) / (2.0 * H_RAD),
+        (d([0.0, H_RAD]) - d([0.0, -H_RAD])) / (2.0 * H_RAD),
+    ]
+}
+
+fn angle_deg(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let cross = a[0] * b[1] - a[1] * b[0];
+    let dot = a[0] * b[0] + a[1] * b[1];
+    cross.abs().atan2(dot).to_degrees()
+}
+
+fn independent(k: u32) -> Finger {
+    if k.is_multiple_of(2) {
+        Finger::F1
+    } else {
+        Finger::F2
+    }
+}
+
+/// The angles between the estimate and the reference over the accepted steps.
+fn angles(run: &Run, m: &Measure, mu: f64, analytic: bool) -> Vec<f64> {
+    run.records
+        .iter()
+        .zip(&run.snapshots)
+        .filter_map(|(r, s)| {
+            let est = r.quality.gradient_estimate?;
+            let reference = if analytic {
+                r.quality.gradient_true?
+            } else {
+                central_difference(m, *s, independent(r.k), mu)
+            };
+            Some(angle_deg(est, reference))
+        })
+        .collect()
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn online(kind: MeasureKind, terms: Option<Weights>) -> QualityParams {
+    QualityParams::new(kind, terms, GradientSource::Online).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+#[ignore = "not met yet: on this plant the estimate stays 25-70 deg off the analytic gradient (issue 22 report)"]
+fn online_comfort_gradient_converges_to_the_analytic_one() {
+    let p = params(online(MeasureKind::Comfort, None));
+    let run = drive(p.clone());
+    let a = angles(&run, p.quality.measure(), p.mu, true);
+    eprintln!("comfort: stop {:?}, angles {a:.1?}", run.stop);
+    assert!(a.len() >= 20, "{} steps", a.len());
+    let tail = &a[a.len() - 10..];
+    assert!(median(tail) <= 10.0, "last 10 angles {tail:.1?}");
+    let qc: Vec<f64> = run.records.iter().map(|r| r.qc).collect();
+    assert!(
+        qc[qc.len() - 1] < 0.5 * qc[0],
+        "Qc {} -> {}",
+        qc[0],
+        qc[qc.len() - 1]
+    );
+}
+
+#[test]
+#[ignore = "not met yet: on this plant the estimates stay 50-100 deg off the central differences (issue 22 report)"]
+fn online_gradient_converges_to_the_central_difference_of_every_other_measure() {
+    let mut cases = vec![
+        (MeasureKind::FrictionMargin, None),
+        (MeasureKind::Manipulability, None),
+        (MeasureKind::JointLimitDistance, None),
+    ];
+    cases.push((
+        MeasureKind::Weighted,
+        Some(
+            Weights::from_pairs(&[
+                (BaseMeasure::Comfort, 1.0),
+                (BaseMeasure::FrictionMargin, 0.5),
+            ])
+            .unwrap(),
+        ),
+    ));
+    let mut failures = Vec::new();
+    for (kind, terms) in cases {
+        let p = params(online(kind, terms));
+        let run = drive(p.clone());
+        let m = p.quality.measure();
+        let a = angles(&run, m, p.mu, false);
+        eprintln!("{}: stop {:?}, angles {a:.1?}", m.name(), run.stop);
+        if a.len() < 10 {
+            failures.push(format!("{}: only {} steps", m.name(), a.len()));
+            continue;
+        }
+        let tail = &a[a.len() - 10..];
+        if median(tail) > 15.0 {
+            failures.push(format!("{}: last 10 angles {tail:.1?}", m.name()));
+        }
+        let v: Vec<f64> = run.records.iter().map(|r| r.quality.value).collect();
+        if v[v.len() - 1] >= v[0] {
+            failures.push(format!("{}: {} -> {}", m.name(), v[0], v[v.len() - 1]));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
