@@ -26,6 +26,9 @@ pub struct Command {
 
 /// Something the driving loop may want to record.
 #[derive(Debug, Clone, PartialEq)]
+// One event per tick at most is built and it is consumed at once (never stored in bulk), so
+// the step record travels unboxed: boxing it would cost an allocation per step for nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Event {
     /// The fingers reached the open pose; closing starts.
     Opened,
