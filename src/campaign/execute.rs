@@ -3,7 +3,7 @@
 //! rows do not depend on the job count, the order of completion or the sharding.
 
 use super::explain::first_event;
-use super::row::{RunResult, RunRow, RunStatus};
+use super::row::{QualityOutcome, RunResult, RunRow, RunStatus};
 use super::sample::{format_value, plan_run};
 use super::spec::Campaign;
 use crate::backend::HandBackend;
@@ -96,6 +96,15 @@ pub fn execute_run(c: &Campaign, index: u64, factory: &dyn BackendFactory) -> (R
                             expected_met: s.expected_met,
                             steps: s.steps,
                             qc: s.qc.first().zip(s.qc.last()).map(|(a, b)| (*a, *b)),
+                            quality: QualityOutcome {
+                                measure: s.quality_measure.clone(),
+                                driving: s
+                                    .quality
+                                    .first()
+                                    .zip(s.quality.last())
+                                    .map(|(a, b)| (*a, *b)),
+                                finals: outcome.records.last().map(|r| r.quality.measures),
+                            },
                             sim_time_s: s.sim_time_s,
                             first_event: (!s.expected_met)
                                 .then(|| {
