@@ -204,6 +204,7 @@ mod tests {
                 expected_met: met,
                 steps: 1,
                 qc: None,
+                quality: Default::default(),
                 sim_time_s: 1.0,
                 first_event: None,
             }),
