@@ -181,8 +181,10 @@ fn a_held_step_load_creeps_up_with_the_first_order_closed_form_and_lags_down() {
 }
 
 fn frame_made_at(k: u32) -> TactileFrame {
-    let mut f = TactileFrame::default();
-    f.timestamp_ms = k;
+    let mut f = TactileFrame {
+        timestamp_ms: k,
+        ..Default::default()
+    };
     f.cells[0] = k as u16;
     f
 }
@@ -274,7 +276,7 @@ fn a_dropped_frame_leaves_the_previous_one_to_be_read_again() {
         }
     }
     // 2999 Bernoulli(0.3) drops: within 5 standard deviations (5 x 25 = 125) of 900.
-    assert!((repeats as i32 - 900).abs() < 125, "{repeats}");
+    assert!((repeats - 900i32).abs() < 125, "{repeats}");
 }
 
 #[test]

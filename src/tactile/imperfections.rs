@@ -363,11 +363,11 @@ impl ImperfectSensor {
         let n = counts.len().min(CELLS_PER_FRAME);
         if o.hysteresis_fraction > 0.0 {
             let decay = (-self.frame_period_s / o.creep_time_constant_s).exp();
-            for i in 0..n {
-                let load = counts[i];
+            for (i, c) in counts.iter_mut().enumerate().take(n) {
+                let load = *c;
                 let s = load + (self.creep[i] - load) * decay;
                 self.creep[i] = s;
-                counts[i] = load + o.hysteresis_fraction * s;
+                *c = load + o.hysteresis_fraction * s;
                 self.add_strength(i, Imperfection::Hysteresis, o.hysteresis_fraction * s);
             }
         }
@@ -410,9 +410,9 @@ impl ImperfectSensor {
         let gain_set = o.cell_gain_sigma > 0.0 || o.pad_gain_sigma > 0.0;
         if gain_set || o.calibration_error_fraction != 0.0 {
             let cal = 1.0 / (1.0 + o.calibration_error_fraction);
-            for i in 0..n {
-                let before = counts[i];
-                counts[i] *= self.gain[i];
+            for (i, c) in counts.iter_mut().enumerate().take(n) {
+                let before = *c;
+                *c *= self.gain[i];
                 if gain_set {
                     self.add_strength(i, Imperfection::Gain, before * (self.gain[i] / cal - 1.0));
                 }
