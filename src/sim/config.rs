@@ -234,10 +234,36 @@ pub struct PadOptions {
     /// elastomer's distributed pressure. Default 3.
     #[serde(default = "default_pad_strips")]
     pub strips: usize,
+    /// Hunt-Crossley dissipation of the compliant pad's layer, s/m: the damping of a sample is
+    /// this times its elastic force (3 s/m gives the sprung pad's 10 N*s/m at about 3.3 N).
+    /// Default 3.
+    #[serde(default = "default_pad_dissipation")]
+    pub dissipation_s_per_m: f64,
+    /// Samples of the compliant pad's layer per cell and side (1 = one per cell). Default 2.
+    #[serde(default = "default_pad_samples")]
+    pub samples_per_cell: usize,
 }
 
 fn default_pad_strips() -> usize {
     PadOptions::SDH2.strips
+}
+fn default_pad_dissipation() -> f64 {
+    PadOptions::SDH2.dissipation_s_per_m
+}
+fn default_pad_samples() -> usize {
+    PadOptions::SDH2.samples_per_cell
+}
+
+/// How the fingertip pads are simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PadModel {
+    /// A rigid collider on a 20 g body on a prismatic spring joint, solved by rapier.
+    #[default]
+    Sprung,
+    /// The simulator's elastic-foundation layer (`sim::pads`), sampled on the cells and
+    /// stepped implicitly; its pressure field is the tactile image.
+    Compliant,
 }
 
 impl PadOptions {
@@ -249,6 +275,8 @@ impl PadOptions {
         thickness_mm: 3.0,
         mass_g: 20.0,
         strips: 3,
+        dissipation_s_per_m: 3.0,
+        samples_per_cell: 2,
     };
 
     fn validate(&self) -> Result<(), SimConfigError> {
@@ -284,6 +312,20 @@ impl PadOptions {
             1.0,
             16.0,
             "must be a whole number within 1..16",
+        )?;
+        check_range(
+            "physics.fingertip_pad.dissipation_s_per_m",
+            self.dissipation_s_per_m,
+            0.0,
+            100.0,
+            "must be finite and within 0..100 s/m",
+        )?;
+        check_range(
+            "physics.fingertip_pad.samples_per_cell",
+            self.samples_per_cell as f64,
+            1.0,
+            6.0,
+            "must be a whole number within 1..6",
         )
     }
 }
@@ -331,6 +373,9 @@ pub struct PhysicsOptions {
     /// The fingertip pads' elastomer. Default: [`PadOptions::SDH2`].
     #[serde(default)]
     pub fingertip_pad: PadOptions,
+    /// How the fingertip pads are simulated. Default: [`PadModel::Sprung`].
+    #[serde(default)]
+    pub pad_model: PadModel,
     /// The object is a fixture (kinematic, it cannot fall) until the solver normal force on
     /// f1's pads and on f2's pads both reach this value, then it becomes dynamic for good.
     /// 0 makes it dynamic from t = 0. N.
@@ -357,6 +402,7 @@ impl Default for PhysicsOptions {
             distal_motor: MotorOptions::SDH2_DISTAL,
             current_limit_a: ros_current_limit_a(),
             fingertip_pad: PadOptions::SDH2,
+            pad_model: PadModel::Sprung,
             object_release_force_n: 0.5,
             allowed_penetration_mm: 0.1,
             object_angular_damping_per_s: 0.5,

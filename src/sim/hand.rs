@@ -137,6 +137,8 @@ pub struct SimHand {
     released: bool,
     force_until_step: Option<u64>,
     contacts: Vec<RawContact>,
+    /// The compliant pads' contacts of the last step (one per loaded pad).
+    pad_contacts: Vec<RawContact>,
     samples: Vec<RawContact>,
     skin: Vec<Vec<SkinSample>>,
     pad_force_n: Vec<f64>,
@@ -169,6 +171,7 @@ impl SimHand {
             released: config.physics.object_release_force_n <= 0.0,
             force_until_step: None,
             contacts: Vec::new(),
+            pad_contacts: Vec::new(),
             samples: Vec::new(),
             skin,
             pad_force_n: vec![0.0; pads],
@@ -202,15 +205,26 @@ impl SimHand {
             }
             self.force_until_step = None;
         }
-        self.world.apply_twist_friction(
-            &self.contacts,
-            self.config.object.friction,
-            self.config.physics.twist_friction_radius_mm,
-        );
+        self.pad_contacts.clear();
+        if self.world.compliant.is_some() {
+            // The compliant pads' own friction holds twist; they push before rapier steps.
+            self.world.step_compliant_pads(
+                self.config.gravity_m_s2,
+                self.config.object.friction,
+                &mut self.pad_contacts,
+            );
+        } else {
+            self.world.apply_twist_friction(
+                &self.contacts,
+                self.config.object.friction,
+                self.config.physics.twist_friction_radius_mm,
+            );
+        }
         self.world.pw.step();
         self.steps += 1;
         self.world
             .raw_contacts(&mut self.contacts, &mut self.samples);
+        self.contacts.extend_from_slice(&self.pad_contacts);
         if self.patch.due(self.elapsed_s()) {
             self.update_tactile();
         }
@@ -259,8 +273,30 @@ impl SimHand {
             .get(self.world.object_body)
             .map(|b| self.world.units.iso_mm(b.position()).inverse());
         self.pad_force_n.iter_mut().for_each(|f| *f = 0.0);
+        let npc = self.patch.newtons_per_count();
+        // The compliant pads' image: each sample's force into the cell that reads it.
+        let compliant = |pad: usize| {
+            self.world
+                .compliant
+                .as_ref()
+                .is_some_and(|c| c.patch_of(pad).is_some())
+        };
+        if let Some(cp) = &self.world.compliant {
+            for p in &cp.patches {
+                for (s, f) in p.samples().iter().zip(&p.sample_force_n) {
+                    if let Some(cell) = s.cell
+                        && *f > 0.0
+                    {
+                        self.patch.add_counts(cell, f / npc);
+                    }
+                }
+            }
+        }
         if skin {
             for c in &self.contacts {
+                if compliant(c.pad) {
+                    continue;
+                }
                 let pad = self.world.pads[c.pad];
                 let (Some(layout), Some(pose)) =
                     (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(c.pad))
@@ -278,8 +314,10 @@ impl SimHand {
             }
         }
         let depth = self.config.tactile.skin_depth_mm;
-        let npc = self.patch.newtons_per_count();
         for pi in 0..self.world.pads.len() {
+            if compliant(pi) {
+                continue;
+            }
             let force = self.pad_force_n[pi];
             let pad = self.world.pads[pi];
             if skin
@@ -464,6 +502,21 @@ impl SimHand {
             }
         }
         c
+    }
+
+    /// Normal force each fingertip's compliant pad applied to the object over the last step,
+    /// N, by tactile matrix: the sum of its samples' normal forces, under the cells and on the
+    /// rubber beyond them (0 for a pad that is not compliant).
+    pub fn compliant_pad_forces_n(&self) -> [f64; 6] {
+        let mut f = [0.0; 6];
+        if let Some(cp) = &self.world.compliant {
+            for p in &cp.patches {
+                if let Some(slot) = f.get_mut(self.world.pads[p.pad].matrix) {
+                    *slot += p.sample_force_n.iter().sum::<f64>();
+                }
+            }
+        }
+        f
     }
 
     /// Physics steps taken.

@@ -41,6 +41,7 @@ mod hand;
 mod hulls;
 mod model;
 mod objects;
+mod pads;
 mod patch;
 mod pinch;
 mod servo;
@@ -50,8 +51,8 @@ mod units;
 mod world;
 
 pub use config::{
-    MotorOptions, ObjectShape, ObjectSpec, PadOptions, PatchKernel, PatchModelKind, PhysicsOptions,
-    SimConfig, SimConfigError, TactileOptions,
+    MotorOptions, ObjectShape, ObjectSpec, PadModel, PadOptions, PatchKernel, PatchModelKind,
+    PhysicsOptions, SimConfig, SimConfigError, TactileOptions,
 };
 pub use geometry::{
     FINGERTIP_ARC_STEP_DEG, MeshError, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM,

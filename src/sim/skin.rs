@@ -29,7 +29,11 @@ const BORDER_TEXELS: isize = 2;
 /// continuation before cgx = 0, the arc up to the tip), and the surface's outward unit normal
 /// there (+x on the proximal pad and the fingertip's flat, radial on its arc); link frame.
 /// `None` past the fingertip's tip.
-fn surface_link_mm(part: PadPart, cgx_mm: f64, cgy_mm: f64) -> Option<([f64; 3], [f64; 3])> {
+pub(crate) fn surface_link_mm(
+    part: PadPart,
+    cgx_mm: f64,
+    cgy_mm: f64,
+) -> Option<([f64; 3], [f64; 3])> {
     let flat_normal = [1.0, 0.0, 0.0];
     match part {
         PadPart::Proximal => Some((

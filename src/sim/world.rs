@@ -7,12 +7,13 @@
 //! object ([`Units`]); everything leaving this module is converted back to mm, N and f64.
 
 use super::chain::{Kinematics, PAD_CENTRE_MM};
-use super::config::{MotorOptions, SimConfig};
+use super::config::{MotorOptions, PadModel, SimConfig};
 pub(crate) use super::contact::{PadCollider, RawContact};
 use super::contact::{TwistFriction, pad_contacts};
 use super::drive::{Drive, DriveParams, Load};
 use super::model::{HandModel, Primitive};
 use super::objects::insert_object;
+use super::pads::{CompliantPads, Layer, StepInput};
 use super::servo::Reference;
 pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
@@ -181,6 +182,8 @@ pub(crate) struct World {
     kin: Kinematics,
     /// Normal stiffness of a sprung (fingertip) pad, N/m.
     pad_stiffness_n_per_m: f64,
+    /// The compliant fingertip pads, when the pad model is [`PadModel::Compliant`].
+    pub compliant: Option<CompliantPads>,
 }
 
 /// Why the world could not be built.
@@ -263,9 +266,10 @@ impl World {
 
         // The fingertip pads' elastomer: each distal link with a matrix gets a spring-loaded
         // pad body that carries the link's colliders.
+        let compliant = config.physics.pad_model == PadModel::Compliant;
         let mut springs: Vec<Option<PadSpring>> = vec![None; model.links.len()];
         for (li, link) in model.links.iter().enumerate() {
-            if !link.has_fingertip_pad() {
+            if !link.has_fingertip_pad() || compliant {
                 continue;
             }
             let lb = links[li];
@@ -310,7 +314,21 @@ impl World {
             InteractionGroups::new(HAND_GROUP, OBJECT_GROUP, InteractionTestMode::And);
         let mut pads = Vec::new();
         let mut pad_springs = Vec::new();
+        let mut compliant_pads = Vec::new();
         for (li, link) in model.links.iter().enumerate() {
+            if compliant && link.has_fingertip_pad() {
+                // The pad is the simulator's own contact: no collider in rapier.
+                if let Some(matrix) = link.matrix {
+                    compliant_pads.push((pads.len(), li, matrix));
+                    pads.push(PadCollider {
+                        collider: ColliderHandle::invalid(),
+                        matrix,
+                        link: li,
+                    });
+                    pad_springs.push(None);
+                }
+                continue;
+            }
             let mut lb = links[li];
             if let Some(sp) = springs[li] {
                 lb = LinkBody {
@@ -390,6 +408,17 @@ impl World {
             substeps: config.physics.substeps.max(1),
             kin,
             pad_stiffness_n_per_m: pad_opts.stiffness_n_per_mm * 1000.0,
+            compliant: compliant.then(|| {
+                CompliantPads::new(
+                    Layer::calibrated(
+                        pad_opts.stiffness_n_per_mm,
+                        pad_opts.dissipation_s_per_m,
+                        pad_opts.thickness_mm,
+                    ),
+                    &compliant_pads,
+                    pad_opts.samples_per_cell,
+                )
+            }),
         })
     }
 
@@ -412,13 +441,26 @@ impl World {
             .kin
             .axis_loads_nm(model, &self.pads, contacts, gravity_m_s2, self.units);
         let springs = &self.pad_springs;
-        let stiffness = self.kin.axis_contact_stiffness(
+        let mut stiffness = self.kin.axis_contact_stiffness(
             &self.pads,
             contacts,
             self.pad_stiffness_n_per_m,
             |pad| springs.get(pad).is_some_and(Option::is_some),
             self.units,
         );
+        if let Some(cp) = &self.compliant {
+            // Each compliant patch with the stiffness of its loaded samples.
+            for p in &cp.patches {
+                let s = self.kin.axis_contact_stiffness(
+                    &self.pads,
+                    contacts,
+                    p.stiffness_n_per_mm * 1000.0,
+                    |pad| pad == p.pad,
+                    self.units,
+                );
+                stiffness.iter_mut().zip(s).for_each(|(a, b)| *a += b);
+            }
+        }
         let h = f64::from(self.pw.integration_parameters.dt) / self.substeps as f64;
         for a in 0..NUM_AXES {
             let load = Load {
@@ -489,8 +531,47 @@ impl World {
             .then_some(sp.body)
     }
 
+    /// The compliant pads' step (before rapier's): their impulse on the object from the
+    /// links' end-of-step poses, and their contacts (one per loaded pad) added to `out`.
+    pub fn step_compliant_pads(
+        &mut self,
+        gravity_m_s2: [f64; 3],
+        mu: f64,
+        out: &mut Vec<RawContact>,
+    ) {
+        let Some(cp) = self.compliant.as_mut() else {
+            return;
+        };
+        let units = self.units;
+        let poses: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>> = self
+            .links
+            .iter()
+            .map(|lb| {
+                let b = self.pw.bodies.get(lb.body)?;
+                Some((
+                    units.iso_mm(b.position()) * lb.body_from_link_mm,
+                    units.iso_mm(b.next_position()) * lb.body_from_link_mm,
+                ))
+            })
+            .collect();
+        let input = StepInput {
+            link_poses_mm: &poses,
+            object_body: self.object_body,
+            object_collider: self.object_collider,
+            units,
+            gravity_m_s2,
+            mu,
+            h_s: f64::from(self.pw.integration_parameters.dt),
+        };
+        cp.step(&mut self.pw, &input);
+        out.extend(cp.patches.iter().filter_map(|p| p.as_contact(units)));
+    }
+
     /// Compression of pad `pad` (an index into `pads`), mm: 0 for a rigid pad.
     pub fn pad_compression_mm(&self, pad: usize) -> f64 {
+        if let Some(p) = self.compliant.as_ref().and_then(|c| c.patch_of(pad)) {
+            return p.depth_mm;
+        }
         let (Some(sp), Some(pc)) = (self.pad_spring_on(pad), self.pads.get(pad)) else {
             return 0.0;
         };
