@@ -1,4 +1,4 @@
-//! The rapier rebuild of MuJoCo's pinch (`../shared/bench/pinch.xml`) holds its cylinder as
+//! The rapier rebuild of MuJoCo's pinch (`bench/mujoco/pinch.xml`) holds its cylinder as
 //! the MuJoCo scene does (2.5 N per pad there, 2.4..3.5 N here, no slip), and `sdh2 bench pinch` reports it
 //! in one JSON line and refuses bad flags with exit status 2. Speed is not asserted here
 //! (`sdh2 bench pinch` and `cargo bench --bench sim_realtime` measure it).

@@ -1,6 +1,6 @@
 //! `sdh2 bench`: physics speed figures printed as one JSON line.
 //!
-//! `sdh2 bench pinch` times the two-finger pinch of `../shared/bench/pinch.xml` rebuilt in
+//! `sdh2 bench pinch` times the two-finger pinch of `bench/mujoco/pinch.xml` rebuilt in
 //! rapier ([`crate::sim::Pinch`]) the way `mujoco_bench.py` times MuJoCo: settle, then
 //! `--repeats` timed runs of `--steps` steps on one thread, median steps/s, and the same hold
 //! check (`mujoco_bench.py`'s thresholds), made at the end of every timed run. Exit status 0

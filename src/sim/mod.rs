@@ -26,7 +26,7 @@
 //!   force (impulse / dt) is shared over its texels by the skin model (exact-shape
 //!   penetration, see `skin`) or the B-spline kernel model, then noise, threshold, 12-bit.
 //!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
-//! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`../shared/bench/pinch.xml`)
+//! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`bench/mujoco/pinch.xml`)
 //!   rebuilt value for value (a rapier multibody, as MuJoCo's articulated fingers, with the
 //!   hand's solver settings but its own substeps and sweeps), timed by
 //!   `sdh2 bench pinch`.

@@ -1,5 +1,5 @@
 //! The physics speed anchor: two opposed SDH2 fingers pinching a cylinder, rebuilt value for
-//! value from the MuJoCo scene `../shared/bench/pinch.xml` (geometry, masses, inertias, servo
+//! value from the MuJoCo scene `bench/mujoco/pinch.xml` (geometry, masses, inertias, servo
 //! gains and torque limits, friction, start pose, dt), simulated with the hand's rapier
 //! settings (see [`super::world`]) except the solver iterations ([`PinchOptions`]). Unlike the
 //! hand of [`SimHand`](super::SimHand) (kinematic links posed by stiff
