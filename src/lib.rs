@@ -15,6 +15,7 @@ pub mod grasp;
 pub mod hand;
 pub mod hw;
 pub mod kinematics;
+pub mod mesh;
 pub mod plot;
 pub mod record;
 pub mod runner;

@@ -15,9 +15,9 @@ pub fn urdf_path() -> PathBuf {
         .join("sdh2.urdf")
 }
 
-/// The object's drawable geometry.
-pub fn object_visual(shape: &ObjectShape) -> ObjectVisual {
-    match *shape {
+/// The object's drawable geometry (none for a mesh shape that was not loaded).
+pub fn object_visual(shape: &ObjectShape) -> Option<ObjectVisual> {
+    Some(match *shape {
         ObjectShape::Cylinder {
             radius_mm,
             length_mm,
@@ -46,14 +46,22 @@ pub fn object_visual(shape: &ObjectShape) -> ObjectVisual {
         ObjectShape::Box { size_mm } => ObjectVisual::Box {
             half_sizes_mm: size_mm.map(|s| 0.5 * s),
         },
-    }
+        // The mesh as it is (the collider is its hull or its convex pieces).
+        ObjectShape::Mesh { ref loaded, .. } => {
+            let m = loaded.get()?;
+            ObjectVisual::Mesh {
+                vertices_mm: m.vertices_mm.clone(),
+                triangles: m.triangles.clone(),
+            }
+        }
+    })
 }
 
 /// The static scene of `scenario`.
 pub fn scene(scenario: &Scenario) -> SceneSetup {
     SceneSetup {
         urdf_path: urdf_path(),
-        object: Some(object_visual(&scenario.world.object.shape)),
+        object: object_visual(&scenario.world.object.shape),
         friction_coefficient: scenario.controller.mu,
         gravity_m_s2: scenario.world.gravity_m_s2,
     }

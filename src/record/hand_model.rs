@@ -6,8 +6,8 @@
 //! the base axis 0 turns both finger bases, mirrored by the opposite joint axes), and any other
 //! movable joint stays at 0.
 
-use super::stl::{StlError, read_stl};
 use crate::hand::{Axis, JointVector};
+use crate::mesh::{StlError, read_stl};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

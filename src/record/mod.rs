@@ -10,9 +10,9 @@ mod paths;
 mod recorder;
 mod scene;
 mod setup;
-mod stl;
 mod tick;
 
+pub use crate::mesh::{StlError, parse_stl, read_stl};
 pub use args::{DEFAULT_CONNECT_URL, RerunArgs, RerunSink};
 pub use blueprint::blueprint;
 pub use draw::{
@@ -26,4 +26,3 @@ pub use recorder::{
     recording_id,
 };
 pub use scene::{ContactSample, ObjectVisual, SceneSetup, TickSample};
-pub use stl::{StlError, parse_stl, read_stl};

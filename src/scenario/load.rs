@@ -105,12 +105,25 @@ pub fn scenario_from_table(table: toml::Table, path: &Path) -> Result<Scenario, 
 }
 
 /// `scenario` if it passes validation; otherwise the offending field of `path`.
-fn validated(scenario: Scenario, path: &Path) -> Result<Scenario, ScenarioError> {
+/// `scenario` if it passes validation, with a mesh object's file resolved against the
+/// scenario's folder and loaded; otherwise the offending field of `path`.
+fn validated(mut scenario: Scenario, path: &Path) -> Result<Scenario, ScenarioError> {
     validate(&scenario).map_err(|(field, problem)| ScenarioError::Invalid {
         path: path.to_owned(),
         field,
         problem,
     })?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    scenario
+        .world
+        .object
+        .shape
+        .load_mesh(dir)
+        .map_err(|e| ScenarioError::Invalid {
+            path: path.to_owned(),
+            field: "world.object.shape.path".to_owned(),
+            problem: e.to_string(),
+        })?;
     Ok(scenario)
 }
 

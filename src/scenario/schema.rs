@@ -72,7 +72,7 @@ impl WorldSpec {
     pub fn sim_config(&self, seed: u64) -> SimConfig {
         SimConfig {
             physics: self.physics.clone(),
-            object: self.object,
+            object: self.object.clone(),
             tactile: self.tactile,
             gravity_m_s2: self.gravity_m_s2,
             seed,

@@ -4,7 +4,9 @@
 //! unknown fields and carry their unit in every field name. [`SimConfig::validate`] names the
 //! offending field in its error (`object.mass_kg must be positive and finite, got -1`).
 
+use super::mesh_object::{LoadedMesh, MeshObjectError, load_object_mesh};
 use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// A configuration value the simulator refuses.
@@ -425,7 +427,7 @@ impl PhysicsOptions {
 }
 
 /// Shape of the manipulated object, in its own frame (see [`ObjectSpec`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectShape {
     /// A circular cylinder with its axis along the object's local y (with zero orientation:
@@ -471,9 +473,56 @@ pub enum ObjectShape {
         /// Edge lengths (x, y, z), mm.
         size_mm: [f64; 3],
     },
+    /// A closed triangle mesh from a file (`sim::mesh_object`): binary or ASCII STL, or OBJ.
+    /// Its coordinates times `mm_per_unit` are the object frame; the collider is its convex
+    /// hull, or a convex decomposition (VHACD) with `decompose = true`; mass and inertia are
+    /// the mesh's, scaled to `mass_kg`.
+    Mesh {
+        /// The file, relative to the scenario file (resolved when the scenario is loaded) or
+        /// absolute.
+        path: PathBuf,
+        /// Millimetres per unit of the file's coordinates (1 for a file in mm, 1000 in m).
+        mm_per_unit: f64,
+        /// Collide with a convex decomposition instead of the convex hull (for a body that
+        /// is not convex). Off when absent.
+        #[serde(default)]
+        decompose: bool,
+        /// The prepared mesh, once loaded (not part of the file).
+        #[serde(skip)]
+        loaded: LoadedMesh,
+    },
 }
 
 impl ObjectShape {
+    /// A `mesh` shape for the file at `path` (load it with [`ObjectShape::load_mesh`]).
+    pub fn mesh(path: impl Into<PathBuf>, mm_per_unit: f64, decompose: bool) -> ObjectShape {
+        ObjectShape::Mesh {
+            path: path.into(),
+            mm_per_unit,
+            decompose,
+            loaded: LoadedMesh::default(),
+        }
+    }
+
+    /// For a `mesh` shape: resolve a relative `path` against `base_dir` (a scenario file's
+    /// folder) and read and prepare the mesh, unless that was done. Other shapes: nothing.
+    pub fn load_mesh(&mut self, base_dir: &Path) -> Result<(), MeshObjectError> {
+        if let ObjectShape::Mesh {
+            path,
+            mm_per_unit,
+            decompose,
+            loaded,
+        } = self
+            && loaded.0.is_none()
+        {
+            if path.is_relative() {
+                *path = base_dir.join(&*path);
+            }
+            loaded.0 = Some(load_object_mesh(path, *mm_per_unit, *decompose)?);
+        }
+        Ok(())
+    }
+
     fn validate(&self) -> Result<(), SimConfigError> {
         const MAX_MM: f64 = 500.0;
         let facet = |deg: f64| {
@@ -527,12 +576,19 @@ impl ObjectShape {
                 }
                 Ok(())
             }
+            ObjectShape::Mesh { mm_per_unit, .. } => check_range(
+                "object.shape.mm_per_unit",
+                mm_per_unit,
+                1e-3,
+                1e4,
+                "must be finite and within 0.001..10000",
+            ),
         }
     }
 }
 
 /// The manipulated object: shape, mass, friction and initial pose in the paper's world frame.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
     /// Shape and dimensions.

@@ -1,5 +1,6 @@
 //! Generated geometry: the fingertip hull that follows the paper's sensor surface, a tiny
-//! binary-STL reader/writer for it, and the vertex clouds of the faceted objects.
+//! binary-STL writer for it (read with [`crate::mesh`]), and the vertex clouds of the faceted
+//! objects.
 //!
 //! Link frame of every finger link (proximal and distal): origin on the joint axis, +z along
 //! the link toward the tip, +x toward the object side of the pads (the closing direction),
@@ -8,7 +9,6 @@
 use crate::kinematics::{
     ARC_CENTER_X3, ARC_CENTER_Y3, ARC_RADIUS_MM, CGX_MAX_MM, FLAT_LENGTH_MM, FLAT_Y3,
 };
-use thiserror::Error;
 
 /// Half width of every finger link and pad across the finger (6 texels of 3.4 mm / 2), mm.
 pub const PAD_HALF_WIDTH_MM: f64 = 10.2;
@@ -23,26 +23,8 @@ pub const PROXIMAL_PAD_X_MM: f64 = 15.4;
 /// Link z of the palm-side edge of the proximal pad (cgx = 0), mm.
 pub const PROXIMAL_PAD_START_Z_MM: f64 = 21.6;
 
-/// A bad mesh file.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
-pub enum MeshError {
-    /// Shorter than its header says.
-    #[error("STL data has {got} bytes, expected {expected} for {triangles} triangles")]
-    Truncated {
-        /// Bytes present.
-        got: usize,
-        /// Bytes needed.
-        expected: usize,
-        /// Triangle count from the header.
-        triangles: usize,
-    },
-    /// A vertex coordinate is NaN or infinite.
-    #[error("STL triangle {triangle} has a non-finite coordinate")]
-    NonFinite {
-        /// Triangle index.
-        triangle: usize,
-    },
-}
+/// A bad mesh file (the crate's one STL reader, [`crate::mesh`], says what is wrong).
+pub type MeshError = crate::mesh::StlError;
 
 /// A triangle mesh in mm.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -146,40 +128,14 @@ pub fn write_stl_m(mesh: &TriMesh) -> Vec<u8> {
     out
 }
 
-/// Vertices of a binary STL file (metres in the file), returned in mm, duplicates kept.
+/// Vertices of an STL file (metres in the file), returned in mm, duplicates kept.
 pub fn read_stl_vertices_mm(bytes: &[u8]) -> Result<Vec<[f64; 3]>, MeshError> {
-    let header_len = 84;
-    let count = bytes
-        .get(80..84)
-        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-        .ok_or(MeshError::Truncated {
-            got: bytes.len(),
-            expected: header_len,
-            triangles: 0,
-        })?;
-    let expected = header_len + 50 * count;
-    if bytes.len() < expected {
-        return Err(MeshError::Truncated {
-            got: bytes.len(),
-            expected,
-            triangles: count,
-        });
-    }
-    let f =
-        |at: usize| f32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]]);
-    let mut out = Vec::with_capacity(3 * count);
-    for t in 0..count {
-        let base = header_len + 50 * t + 12;
-        for v in 0..3 {
-            let at = base + 12 * v;
-            let p = [f(at), f(at + 4), f(at + 8)].map(f64::from);
-            if p.iter().any(|x| !x.is_finite()) {
-                return Err(MeshError::NonFinite { triangle: t });
-            }
-            out.push(p.map(|x| x * 1000.0));
-        }
-    }
-    Ok(out)
+    let triangles = crate::mesh::parse_stl(bytes, std::path::Path::new("STL data"))?;
+    Ok(triangles
+        .iter()
+        .flatten()
+        .map(|v| v.map(|x| f64::from(x) * 1000.0))
+        .collect())
 }
 
 fn steps(total_deg: f64, step_deg: f64) -> usize {
@@ -245,7 +201,7 @@ mod tests {
         assert!((0..3).all(|k| (v[0][k] - first[k]).abs() < 1e-4));
         assert!(matches!(
             read_stl_vertices_mm(&bytes[..100]),
-            Err(MeshError::Truncated { .. })
+            Err(MeshError::Format { .. })
         ));
     }
 }

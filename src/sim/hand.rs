@@ -30,6 +30,9 @@ pub enum SimError {
     /// The hand model is invalid.
     #[error("invalid hand model: {0}")]
     Model(#[from] ModelError),
+    /// The object's mesh cannot be used.
+    #[error("the object's mesh: {0}")]
+    Mesh(#[from] super::mesh_object::MeshObjectError),
     /// The rapier world could not be built.
     #[error("cannot build the physics world: {detail}")]
     Build {
@@ -147,6 +150,11 @@ impl SimHand {
     /// Build the simulated hand from the shipped URDF.
     pub fn new(config: &SimConfig) -> Result<SimHand, SimError> {
         config.validate()?;
+        // A mesh path not resolved by a scenario is taken as given (relative to the working
+        // directory).
+        let mut config = config.clone();
+        config.object.shape.load_mesh(std::path::Path::new(""))?;
+        let config = &config;
         let model = HandModel::sdh2()?;
         let world = World::build(&model, config)?;
         let skin: Vec<Vec<SkinSample>> = world

@@ -20,7 +20,8 @@
 //!   about each pad's contact normal, which rapier's point contacts lack. The thumb
 //!   starts folded back (-90 deg), clear of the object.
 //! - Object: cylinder and ellipsoid (exact), two-curvature body (convex hull, `facet_deg`),
-//!   sphere, box. It is a fixture until both opposed fingers press it with
+//!   sphere, box, or a user's closed mesh (`mesh_object`: convex hull or VHACD pieces, the
+//!   mesh's own mass properties). It is a fixture until both opposed fingers press it with
 //!   `physics.object_release_force_n`, then dynamic for good.
 //! - Tactile: when a frame is due (`frame_rate_hz`, held in between), each pad's solver normal
 //!   force (impulse / dt) is shared over its texels by the skin model (exact-shape
@@ -39,6 +40,7 @@ mod ellipsoid;
 mod geometry;
 mod hand;
 mod hulls;
+mod mesh_object;
 mod model;
 mod objects;
 mod patch;
@@ -59,6 +61,7 @@ pub use geometry::{
     write_stl_m,
 };
 pub use hand::{LinkPose, SimError, SimHand, SolverContact, VisualShape, palm_to_world_mm};
+pub use mesh_object::{LoadedMesh, MeshObjectError, ObjectMesh, load_object_mesh};
 pub use model::{
     HandModel, JointModel, LinkModel, MimicModel, ModelError, PlacedShape, Primitive, SDH2_URDF,
     WORLD_FROM_PALM_MM, axis_joint_name, link_matrix,

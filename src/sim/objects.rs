@@ -1,5 +1,6 @@
-//! The manipulated object in rapier: its shape (exact primitives, an exact ellipsoid, or a
-//! convex hull with a closed-form bounding box for the two-curvature body) and body.
+//! The manipulated object in rapier: its shape (exact primitives, an exact ellipsoid, a
+//! convex hull with a closed-form bounding box for the two-curvature body, or a user's mesh's
+//! hull or convex pieces) and body.
 
 use super::config::{ObjectShape, SimConfig};
 use super::ellipsoid::Ellipsoid;
@@ -17,6 +18,7 @@ pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape>
         super::hulls::convex_hull(&pts)
     };
     match *shape {
+        ObjectShape::Mesh { ref loaded, .. } => loaded.get()?.shape(u),
         ObjectShape::Cylinder {
             radius_mm,
             length_mm,
@@ -81,8 +83,17 @@ pub(crate) fn insert_object(
     );
     let shape = object_shape(&o.shape, u)
         .ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
-    let c = ColliderBuilder::new(shape)
-        .mass(o.mass_kg as f32)
+    let c = ColliderBuilder::new(shape);
+    // A mesh weighs as the closed mesh, not as its collider (the hull of a body that is not
+    // convex holds more volume, elsewhere).
+    let c = match &o.shape {
+        ObjectShape::Mesh { loaded, .. } => match loaded.get() {
+            Some(m) => c.mass_properties(m.mass_properties(o.mass_kg, u)),
+            None => c.mass(o.mass_kg as f32),
+        },
+        _ => c.mass(o.mass_kg as f32),
+    };
+    let c = c
         .friction(o.friction as f32)
         .collision_groups(InteractionGroups::new(
             own,
@@ -180,6 +191,47 @@ mod tests {
         assert!(
             wrong.is_empty(),
             "{ellipsoid:?}: {} of 900 poses wrong: {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(5)]
+        );
+    }
+
+    /// A mesh object's hull (the shipped egg, in millimetres as every mesh world) gets its
+    /// contacts on the fingertip arc at the gap the geometry says, as the exact ellipsoid.
+    #[test]
+    fn mesh_hull_contacts_on_the_fingertip_arc_are_where_the_geometry_says() {
+        let mut egg = ObjectShape::mesh("objects/egg.stl", 1.0, false);
+        egg.load_mesh(std::path::Path::new(env!("CARGO_MANIFEST_DIR")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let ObjectShape::Mesh { loaded, .. } = &egg else {
+            panic!("not a mesh")
+        };
+        let mesh = loaded.get().unwrap_or_else(|| panic!("not loaded"));
+        let v = |i: u32| nalgebra::Vector3::from(mesh.vertices_mm[i as usize]);
+        // The facets facing `dir` (within 25 deg), sampled every fifth of their edges: the
+        // pad's arc is within 0.002 mm of a facet's plane between two samples.
+        let facing = |dir: nalgebra::Vector3<f64>| {
+            let dir = dir.normalize();
+            let mut pts = Vec::new();
+            for t in &mesh.triangles {
+                let (a, b, c) = (v(t[0]), v(t[1]), v(t[2]));
+                let n = (b - a).cross(&(c - a)).normalize();
+                if n.dot(&dir) < 25f64.to_radians().cos() {
+                    continue;
+                }
+                for i in 0..=5 {
+                    for j in 0..=5 - i {
+                        let (s, r) = (i as f64 / 5.0, j as f64 / 5.0);
+                        pts.push((a + (b - a) * s + (c - a) * r).into());
+                    }
+                }
+            }
+            pts
+        };
+        let wrong = wrong_arc_contacts(facing, &egg);
+        assert!(
+            wrong.is_empty(),
+            "{} of 900 poses wrong: {:?}",
             wrong.len(),
             &wrong[..wrong.len().min(5)]
         );

@@ -132,6 +132,7 @@ pub(crate) fn object_sdf_mm(shape: &ObjectShape, q: [f64; 3]) -> f64 {
         (a * a + b * b).sqrt() + d2.max(dy).min(0.0)
     };
     match *shape {
+        ObjectShape::Mesh { ref loaded, .. } => loaded.get().map_or(f64::INFINITY, |m| m.sdf_mm(q)),
         ObjectShape::Sphere { radius_mm } => (x * x + y * y + z * z).sqrt() - radius_mm,
         ObjectShape::Box { size_mm } => {
             let d = [

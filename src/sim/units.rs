@@ -38,7 +38,9 @@ impl Units {
     /// The unit of a world holding `shape` (see the module documentation).
     pub fn for_object(shape: &ObjectShape) -> Units {
         match shape {
-            ObjectShape::Ellipsoid { .. } | ObjectShape::Sphere { .. } => Units::MILLIMETRES,
+            ObjectShape::Ellipsoid { .. }
+            | ObjectShape::Sphere { .. }
+            | ObjectShape::Mesh { .. } => Units::MILLIMETRES,
             ObjectShape::Cylinder { .. }
             | ObjectShape::TwoCurvature { .. }
             | ObjectShape::Box { .. } => Units::METRES,

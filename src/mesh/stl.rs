@@ -1,4 +1,4 @@
-//! A small STL reader (binary and ASCII) for the hand's mesh visuals.
+//! A small STL reader (binary and ASCII): the hand's mesh visuals and users' object meshes.
 
 use std::path::{Path, PathBuf};
 use thiserror::Error;
