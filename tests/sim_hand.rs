@@ -371,7 +371,7 @@ fn measure_the_hold_slip_over_ten_placements() {
     ] {
         let (mut worst_slip, mut least_drop) = (0.0f64, f64::INFINITY);
         for [dx, dz] in placements() {
-            let mut c = object_config(shape);
+            let mut c = object_config(shape.clone());
             c.object.position_mm[0] += dx;
             c.object.position_mm[2] += dz;
             let (slip, drop) = hold_and_release(&c);

@@ -4,8 +4,8 @@
 //! unknown fields and carry their unit in every field name. [`SimConfig::validate`] names the
 //! offending field in its error (`object.mass_kg must be positive and finite, got -1`).
 
-use crate::tactile::ImperfectionOptions;
 use super::mesh_object::{LoadedMesh, MeshObjectError, load_object_mesh};
+use crate::tactile::ImperfectionOptions;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
