@@ -104,6 +104,7 @@ fn shipped_campaigns_load() {
             "cylinder_manipulability",
             "cylinder_resense",
             "cylinder_weighted",
+            "egg",
             "ellipsoid",
             "ellipsoid_friction_margin",
             "ellipsoid_guarded",
