@@ -9,7 +9,6 @@ use sdh2_testbed::controller::{
 };
 use sdh2_testbed::grasp::comfort_index;
 use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
-use sdh2_testbed::kinematics::Vec2;
 use sdh2_testbed::tactile::PadContact;
 use support::rolling_circle::RollingCircle;
 
@@ -20,21 +19,7 @@ struct Log {
     final_targets: JointVector,
 }
 
-fn params() -> ControllerParams {
-    ControllerParams {
-        open_deg: [-10.0, 10.0, -10.0, 10.0],
-        close_step_deg: [0.05, 0.0, 0.05, 0.0],
-        desired_force_n: 2.0,
-        min_force_n: 1.0,
-        max_force_n: 3.5,
-        max_steps: 400,
-        ..ControllerParams::default()
-    }
-}
-
-fn circle() -> RollingCircle {
-    RollingCircle::new(22.0, Vec2::new(33.0, 125.0), 2.0, JointVector::ZERO)
-}
+use support::rolling_circle::{plant as circle, plant_params as params};
 
 /// Drive the controller; `hook` may change the world or the controller before each tick.
 fn drive(

@@ -13,26 +13,17 @@ use sdh2_testbed::controller::{
 use sdh2_testbed::grasp::{BaseMeasure, GraspState, Measure, QualityMeasure, Weights};
 use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::{Vec2, fk};
-use support::rolling_circle::RollingCircle;
+use support::rolling_circle::{RollingCircle, plant as circle, plant_params};
 
 /// Central-difference half step, rad (0.2 deg: below the controller's 0.5 deg step).
 const H_RAD: f64 = 0.2 * std::f64::consts::PI / 180.0;
 
 fn params(quality: QualityParams) -> ControllerParams {
     ControllerParams {
-        open_deg: [-10.0, 10.0, -10.0, 10.0],
-        close_step_deg: [0.05, 0.0, 0.05, 0.0],
-        desired_force_n: 2.0,
-        min_force_n: 1.0,
-        max_force_n: 3.5,
         max_steps: 120,
         quality,
-        ..ControllerParams::default()
+        ..plant_params()
     }
-}
-
-fn circle() -> RollingCircle {
-    RollingCircle::new(22.0, Vec2::new(33.0, 125.0), 2.0, JointVector::ZERO)
 }
 
 /// The plant as it was when a step was sensed.

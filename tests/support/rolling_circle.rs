@@ -2,13 +2,33 @@
 //! an ideal circle squeezed between the two fingertip surfaces, with a linear contact
 //! stiffness. The circle's centre moves the least it must to balance the two penetrations.
 
-use sdh2_testbed::controller::Observation;
+use sdh2_testbed::controller::{ControllerParams, Observation};
 use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::{Vec2, fk, project_onto_surface};
 use sdh2_testbed::tactile::PadContact;
 
 /// Sensing length of the distal pad (13 rows of 3.4 mm), mm.
 const SENSED_CGX_MAX_MM: f64 = 44.2;
+
+/// The plant the controller tests share: a 22 mm circle at (33, 125) mm, 2 N/mm, the hand
+/// stretched.
+pub fn plant() -> RollingCircle {
+    RollingCircle::new(22.0, Vec2::new(33.0, 125.0), 2.0, JointVector::ZERO)
+}
+
+/// Controller parameters for [`plant`]: a 1-3.5 N band around 2 N, fingers opened to
+/// -10/10 deg and closed by 0.05 deg per tick, at most 400 steps.
+pub fn plant_params() -> ControllerParams {
+    ControllerParams {
+        open_deg: [-10.0, 10.0, -10.0, 10.0],
+        close_step_deg: [0.05, 0.0, 0.05, 0.0],
+        desired_force_n: 2.0,
+        min_force_n: 1.0,
+        max_force_n: 3.5,
+        max_steps: 400,
+        ..ControllerParams::default()
+    }
+}
 
 pub struct RollingCircle {
     pub radius_mm: f64,
