@@ -32,7 +32,7 @@ fn fixture() -> SimConfig {
 }
 
 #[test]
-#[ignore = "fails (issue 20, open): at 14 deg f2's pad applies 0.786 N and its image reads 0.678 N; part of the patch is on rubber no cell reads (masked corners or the rows past the sensor)"]
+
 fn the_image_reads_the_force_the_compliant_pads_apply_to_1_percent() {
     let extraction = ContactExtraction {
         threshold: 0,

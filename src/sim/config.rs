@@ -262,10 +262,10 @@ fn default_pad_samples() -> usize {
 #[serde(rename_all = "snake_case")]
 pub enum PadModel {
     /// A rigid collider on a 20 g body on a prismatic spring joint, solved by rapier.
-    #[default]
     Sprung,
     /// The simulator's elastic-foundation layer (`sim::pads`), sampled on the cells and
     /// stepped implicitly; its pressure field is the tactile image.
+    #[default]
     Compliant,
 }
 
@@ -405,7 +405,7 @@ impl Default for PhysicsOptions {
             distal_motor: MotorOptions::SDH2_DISTAL,
             current_limit_a: ros_current_limit_a(),
             fingertip_pad: PadOptions::SDH2,
-            pad_model: PadModel::Sprung,
+            pad_model: PadModel::Compliant,
             object_release_force_n: 0.5,
             allowed_penetration_mm: 0.1,
             object_angular_damping_per_s: 0.5,

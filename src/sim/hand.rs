@@ -292,10 +292,8 @@ impl SimHand {
         if let Some(cp) = &self.world.compliant {
             for p in &cp.patches {
                 for (s, f) in p.samples().iter().zip(&p.sample_force_n) {
-                    if let Some(cell) = s.cell
-                        && *f > 0.0
-                    {
-                        self.patch.add_counts(cell, f / npc);
+                    if *f > 0.0 {
+                        self.patch.add_counts(s.cell, f / npc);
                     }
                 }
             }

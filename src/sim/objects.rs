@@ -2,7 +2,7 @@
 //! convex hull with a closed-form bounding box for the two-curvature body, or a user's mesh's
 //! hull or convex pieces) and body.
 
-use super::config::{ObjectShape, SimConfig};
+use super::config::{ObjectShape, PadModel, SimConfig};
 use super::ellipsoid::Ellipsoid;
 use super::geometry::two_curvature_points_mm;
 use super::two_curvature::TwoCurvatureHull;
@@ -79,6 +79,12 @@ pub(crate) fn insert_object(
         builder
             .pose(u.pose(&pose_mm))
             .can_sleep(false)
+            // The compliant pads' step applies the object's weight (see `pads::StepInput`).
+            .gravity_scale(if config.physics.pad_model == PadModel::Compliant {
+                0.0
+            } else {
+                1.0
+            })
             .angular_damping(config.physics.object_angular_damping_per_s as f32),
     );
     let shape = object_shape(&o.shape, u)

@@ -8,6 +8,7 @@
 
 use super::implicit::{self, Body, Loaded};
 use super::layer::{Layer, SHEAR_FRACTION, stick_or_slide};
+use super::query::ObjectQuery;
 use super::samples::{PadSample, pad_samples};
 use crate::sim::contact::RawContact;
 use crate::sim::units::Units;
@@ -26,9 +27,17 @@ pub(crate) struct Patch {
     /// Model link carrying it.
     pub link: usize,
     samples: Vec<PadSample>,
+    /// The samples' bounding sphere in the link frame: centre and radius, mm.
+    centre_link_mm: Point3<f64>,
+    radius_mm: f64,
     /// Each sample's stick anchor: the object's material point (object frame, mm) that the
     /// sample holds, while it is loaded.
     anchors: Vec<Option<Vector3<f64>>>,
+    /// Each sample's point in the object's frame (mm) when its distance to the object was
+    /// last found, and that distance's lower bound (mm, 0 when it was inside): the distance
+    /// is 1-Lipschitz, so while the point has moved less than that, it is still outside and
+    /// its query is skipped.
+    clearance: Vec<(Vector3<f64>, f64)>,
     /// Each sample's normal force at the end of the last step, N.
     pub sample_force_n: Vec<f64>,
     /// The patch's total force on the object at the end of the last step, world, N.
@@ -64,6 +73,14 @@ impl Patch {
     }
 }
 
+/// Distance from `p` to the box `lo..hi` (0 inside), mm.
+fn box_distance_mm(lo: &[f64; 3], hi: &[f64; 3], p: &Point3<f64>) -> f64 {
+    (0..3)
+        .map(|i| (lo[i] - p[i]).max(p[i] - hi[i]).max(0.0).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// What a step needs from the world.
 pub(crate) struct StepInput<'a> {
     /// Each pad link's pose at the step's start and end, world, mm (by link index).
@@ -73,7 +90,10 @@ pub(crate) struct StepInput<'a> {
     pub object_collider: ColliderHandle,
     /// The world's length unit.
     pub units: Units,
-    /// Gravity, m/s^2.
+    /// Gravity, m/s^2. The pads' step applies the object's weight itself, as part of its
+    /// impulse (the object's rapier gravity scale is 0): rapier integrates gravity once per
+    /// substep, which over several substeps does not move the object by `h v1` as the
+    /// implicit step assumes, and a resting object would settle short of its weight's depth.
     pub gravity_m_s2: [f64; 3],
     /// Friction coefficient pad-object.
     pub mu: f64,
@@ -95,6 +115,8 @@ struct Active {
 #[derive(Debug, Clone)]
 pub(crate) struct CompliantPads {
     layer: Layer,
+    /// The object's geometry for the samples' queries (built at the first step).
+    query: Option<ObjectQuery>,
     pub patches: Vec<Patch>,
     active: Vec<Active>,
 }
@@ -107,11 +129,22 @@ impl CompliantPads {
             .filter_map(|&(pad, link, matrix)| {
                 let samples = pad_samples(&MatrixLayout::of(matrix)?, per_cell);
                 let n = samples.len();
+                let centre = samples
+                    .iter()
+                    .fold(Vector3::zeros(), |c, s| c + Vector3::from(s.link_mm))
+                    / n.max(1) as f64;
+                let radius_mm = samples
+                    .iter()
+                    .map(|s| (Vector3::from(s.link_mm) - centre).norm())
+                    .fold(0.0, f64::max);
                 Some(Patch {
                     pad,
                     link,
                     samples,
+                    centre_link_mm: Point3::from(centre),
+                    radius_mm,
                     anchors: vec![None; n],
+                    clearance: vec![(Vector3::zeros(), 0.0); n],
                     sample_force_n: vec![0.0; n],
                     force_n: Vector3::zeros(),
                     point_mm: Point3::origin(),
@@ -122,6 +155,7 @@ impl CompliantPads {
             .collect();
         CompliantPads {
             layer,
+            query: None,
             patches,
             active: Vec::new(),
         }
@@ -151,6 +185,9 @@ impl CompliantPads {
         };
         let world_from_object = u.iso_mm(collider.position());
         let object_from_world = world_from_object.inverse();
+        let query = self
+            .query
+            .get_or_insert_with(|| ObjectQuery::of(collider.shared_shape(), u));
         let shape = collider.shape();
         let aabb = shape.compute_local_aabb();
         let (lo, hi) = (u.mm(aabb.mins), u.mm(aabb.maxs));
@@ -165,18 +202,41 @@ impl CompliantPads {
             let Some((start, end)) = input.link_poses_mm.get(patch.link).copied().flatten() else {
                 continue;
             };
+            // The whole patch is skipped while its bounding sphere is off the object's box.
+            let to_object = object_from_world * end;
+            let centre = to_object * patch.centre_link_mm;
+            if box_distance_mm(&lo, &hi, &centre) > patch.radius_mm {
+                patch.anchors.iter_mut().for_each(|a| *a = None);
+                continue;
+            }
+            let (rot, shift) = (
+                to_object.rotation.to_rotation_matrix().into_inner(),
+                to_object.translation.vector,
+            );
             for (si, s) in patch.samples.iter().enumerate() {
-                let at_end = end * Point3::from(s.link_mm);
-                let q = object_from_world * at_end;
-                let inside_box = (0..3).all(|i| q[i] >= lo[i] && q[i] <= hi[i]);
-                let projection = inside_box
-                    .then(|| shape.project_local_point(u.point([q.x, q.y, q.z]), false))
-                    .filter(|pr| pr.is_inside);
-                let Some(pr) = projection else {
+                let q = Point3::from(rot * Vector3::from(s.link_mm) + shift);
+                let (last, clear) = patch.clearance[si];
+                if clear > 0.0 && (q.coords - last).norm_squared() < clear * clear {
                     patch.anchors[si] = None;
                     continue;
+                }
+                // Outside the object's box: the distance to the box bounds the distance.
+                let to_box = box_distance_mm(&lo, &hi, &q);
+                let depth = if to_box > 0.0 {
+                    Err(to_box)
+                } else {
+                    query.indentation_mm(&q, &(rot * Vector3::from(s.normal_link)))
                 };
-                let depth = (Vector3::from(u.mm(pr.point)) - q.coords).norm();
+                let depth = match depth {
+                    Ok(d) => d,
+                    Err(clear) => {
+                        patch.clearance[si] = (q.coords, clear);
+                        patch.anchors[si] = None;
+                        continue;
+                    }
+                };
+                patch.clearance[si] = (q.coords, 0.0);
+                let at_end = end * Point3::from(s.link_mm);
                 let n = end.rotation * Vector3::from(s.normal_link);
                 let v_pad = (at_end - start * Point3::from(s.link_mm)) / h;
                 let v_obj = v_com + w.cross(&(at_end - com));
@@ -226,7 +286,11 @@ impl CompliantPads {
                 patch.stiffness_n_per_mm += nf.stiffness_n_per_mm;
             }
         }
+        let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
         if self.active.is_empty() {
+            if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {
+                b.apply_impulse(u.si((weight_n * h).into()), true);
+            }
             return;
         }
         // The object: at its centre of mass, SI.
@@ -244,8 +308,15 @@ impl CompliantPads {
             linvel_m_s: v_com / 1000.0,
             angvel_rad_s: w,
         };
-        let g = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
-        let external = Vector6::new(g.x, g.y, g.z, 0.0, 0.0, 0.0);
+        // The external wrench the step sees: the weight, and the user's force and torque
+        // (a disturbance), which rapier applies itself.
+        let uf = body.user_force();
+        let ut = body.user_torque();
+        let user_f = Vector3::new(f64::from(uf.x), f64::from(uf.y), f64::from(uf.z)) / per_m;
+        let user_t =
+            Vector3::new(f64::from(ut.x), f64::from(ut.y), f64::from(ut.z)) / (per_m * per_m);
+        let g = weight_n + user_f;
+        let external = Vector6::new(g.x, g.y, g.z, user_t.x, user_t.y, user_t.z);
         let mut result = None;
         if dynamic && obj.inv_mass_per_kg > 0.0 {
             for pass in 0..FRICTION_PASSES {
@@ -303,7 +374,8 @@ impl CompliantPads {
         }
         if let (Some(st), Some(b)) = (result, pw.bodies.get_mut(input.object_body)) {
             let j = st.impulse;
-            b.apply_impulse(u.si([j[0], j[1], j[2]]), true);
+            let w = weight_n * h;
+            b.apply_impulse(u.si([j[0] + w.x, j[1] + w.y, j[2] + w.z]), true);
             let t = [j[3], j[4], j[5]].map(|x| u.torque(x));
             b.apply_torque_impulse(Vector::new(t[0], t[1], t[2]), true);
         }
@@ -340,13 +412,11 @@ mod tests {
             UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -std::f64::consts::FRAC_PI_2),
         );
         let centre = link * Point3::new(FLAT_Y3, 0.0, FLAT_START_X3 + 8.5);
-        let body = pw
-            .bodies
-            .insert(RigidBodyBuilder::dynamic().translation(u.point([
-                centre.x,
-                centre.y,
-                centre.z + 5.0 - 0.2,
-            ])));
+        let body = pw.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .gravity_scale(0.0)
+                .translation(u.point([centre.x, centre.y, centre.z + 5.0 - 0.2])),
+        );
         let collider = pw.colliders.insert_with_parent(
             ColliderBuilder::cuboid(u.length(5.0), u.length(5.0), u.length(5.0))
                 .mass(MASS_KG as f32),
@@ -385,7 +455,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "fails (issue 20, open): the resting cube's deepest sample reads 0.49 mm where 0.61 mm carries its weight"]
     fn a_cube_rests_on_the_layer_at_its_weight_over_the_layer_stiffness() {
         let (mut pw, mut pads, link, b, c) = cube_on_pad();
         for _ in 0..400 {
@@ -411,7 +480,6 @@ mod tests {
     /// Twist about the pad's normal is resisted up to mu times the patch's integral of
     /// p r dA, and slides beyond it.
     #[test]
-    #[ignore = "fails (issue 20, open): at 0.8 of the bound the cube still turned 11 deg in 0.5 s"]
     fn twist_is_held_below_mu_times_the_integral_of_p_r_and_slides_above() {
         let mut limit = 0.0;
         for fraction in [0.8, 1.2] {

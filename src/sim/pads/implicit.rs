@@ -41,15 +41,22 @@ pub(crate) struct Loaded {
 }
 
 impl Loaded {
-    /// The 3x3 stiffness and damping of the point (force change per displacement and per
-    /// velocity of the object's point).
-    fn point_matrices(&self) -> (Matrix3<f64>, Matrix3<f64>) {
-        let nn = self.normal * self.normal.transpose();
-        let tt = Matrix3::identity() - nn;
-        (
-            nn * self.normal_stiffness_n_per_m + tt * self.tangent_stiffness_n_per_m,
-            nn * self.normal_damping_n_s_per_m + tt * self.tangent_damping_n_s_per_m,
-        )
+    /// The stiffness times a displacement (or a velocity) `x` of the object's point, N.
+    fn stiffness_times(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let (kn, kt) = (
+            self.normal_stiffness_n_per_m,
+            self.tangent_stiffness_n_per_m,
+        );
+        x * kt + self.normal * ((kn - kt) * self.normal.dot(x))
+    }
+
+    /// The damping times a velocity `v` of the object's point, N.
+    fn damping_times(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let (dn, dt) = (
+            self.normal_damping_n_s_per_m,
+            self.tangent_damping_n_s_per_m,
+        );
+        v * dt + self.normal * ((dn - dt) * self.normal.dot(v))
     }
 
     /// The velocity of the object's point at the sample for a twist [v; w].
@@ -61,8 +68,9 @@ impl Loaded {
 
     /// The force at the step's end for the new twist `v1` and its change `dv` over the step.
     pub fn end_force(&self, v1: &Vector6<f64>, dv: &Vector6<f64>, h_s: f64) -> Vector3<f64> {
-        let (k, d) = self.point_matrices();
-        self.force_n - k * (self.point_velocity(v1) * h_s) - d * self.point_velocity(dv)
+        self.force_n
+            - self.stiffness_times(&(self.point_velocity(v1) * h_s))
+            - self.damping_times(&self.point_velocity(dv))
     }
 }
 
@@ -72,15 +80,50 @@ fn wrench(r: &Vector3<f64>, f: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
 
-/// G^T A G for G = [I, -[r]x] (the point's velocity from the twist), A a 3x3.
-fn add_congruence(out: &mut Matrix6<f64>, r: &Vector3<f64>, a: &Matrix3<f64>) {
-    let rx = r.cross_matrix();
-    // G = [I | -rx]; G^T = [I; rx] (rx^T = -rx).
-    let a_g2 = -a * rx;
-    out.fixed_view_mut::<3, 3>(0, 0).add_assign(a);
-    out.fixed_view_mut::<3, 3>(0, 3).add_assign(&a_g2);
-    out.fixed_view_mut::<3, 3>(3, 0).add_assign(&(rx * a));
-    out.fixed_view_mut::<3, 3>(3, 3).add_assign(&(rx * a_g2));
+/// The sum over the samples of G^T A G, G = [I, -[r]x] (a sample point's velocity from the
+/// object's twist) and A = c_t I + (c_n - c_t) n n^T (a sample's stiffness or damping, or a
+/// combination of both). It is kept as moments: the isotropic part is
+/// [[S0 I, -[S1]x], [[S1]x, S2]] with S0 = sum c_t, S1 = sum c_t r and
+/// S2 = sum c_t (|r|^2 I - r r^T); the normal part is a sum of rank-one terms
+/// (c_n - c_t) g g^T with g = G^T n = [n; r x n].
+#[derive(Debug, Clone, Copy)]
+struct Congruence {
+    s0: f64,
+    s1: Vector3<f64>,
+    s2: Matrix3<f64>,
+    normal: Matrix6<f64>,
+}
+
+impl Congruence {
+    fn new() -> Congruence {
+        Congruence {
+            s0: 0.0,
+            s1: Vector3::zeros(),
+            s2: Matrix3::zeros(),
+            normal: Matrix6::zeros(),
+        }
+    }
+
+    fn add(&mut self, r: &Vector3<f64>, n: &Vector3<f64>, c_n: f64, c_t: f64) {
+        if c_t != 0.0 {
+            self.s0 += c_t;
+            self.s1 += r * c_t;
+            self.s2 += (Matrix3::identity() * r.norm_squared() - r * r.transpose()) * c_t;
+        }
+        let g = wrench(r, n);
+        self.normal.ger(c_n - c_t, &g, &g, 1.0);
+    }
+
+    fn matrix(&self) -> Matrix6<f64> {
+        let mut out = self.normal;
+        let s1x = self.s1.cross_matrix();
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .add_assign(&(Matrix3::identity() * self.s0));
+        out.fixed_view_mut::<3, 3>(0, 3).add_assign(&(-s1x));
+        out.fixed_view_mut::<3, 3>(3, 0).add_assign(&s1x);
+        out.fixed_view_mut::<3, 3>(3, 3).add_assign(&self.s2);
+        out
+    }
 }
 
 /// The result of a step.
@@ -104,15 +147,6 @@ pub(crate) fn step(
     external: &Vector6<f64>,
     h_s: f64,
 ) -> Option<Step> {
-    let mut k = Matrix6::zeros();
-    let mut d = Matrix6::zeros();
-    let mut f = Vector6::zeros();
-    for s in loaded {
-        let (ks, ds) = s.point_matrices();
-        add_congruence(&mut k, &s.r_m, &ks);
-        add_congruence(&mut d, &s.r_m, &ds);
-        f += wrench(&s.r_m, &s.force_n);
-    }
     let v0 = Vector6::new(
         body.linvel_m_s.x,
         body.linvel_m_s.y,
@@ -121,6 +155,21 @@ pub(crate) fn step(
         body.angvel_rad_s.y,
         body.angvel_rad_s.z,
     );
+    // h D + h^2 K as moments; f and K v0 as wrenches.
+    let (h, h2) = (h_s, h_s * h_s);
+    let mut kd = Congruence::new();
+    let mut f = Vector6::zeros();
+    let mut k_v0 = Vector6::zeros();
+    for s in loaded {
+        kd.add(
+            &s.r_m,
+            &s.normal,
+            h2 * s.normal_stiffness_n_per_m + h * s.normal_damping_n_s_per_m,
+            h2 * s.tangent_stiffness_n_per_m + h * s.tangent_damping_n_s_per_m,
+        );
+        f += wrench(&s.r_m, &s.force_n);
+        k_v0 += wrench(&s.r_m, &s.stiffness_times(&s.point_velocity(&v0)));
+    }
     // M^-1 (M + h D + h^2 K) dv = M^-1 (h (f + f_ext) - h^2 K v0): no inertia to invert.
     let mut inv_m = Matrix6::zeros();
     inv_m
@@ -129,15 +178,18 @@ pub(crate) fn step(
     inv_m
         .fixed_view_mut::<3, 3>(3, 3)
         .copy_from(&body.inv_inertia);
-    let kd = d * h_s + k * (h_s * h_s);
-    let a = Matrix6::identity() + inv_m * kd;
-    let rhs = inv_m * ((f + external) * h_s - k * v0 * (h_s * h_s));
+    let a = Matrix6::identity() + inv_m * kd.matrix();
+    let rhs = inv_m * ((f + external) * h - k_v0 * h2);
     let dv = a.lu().solve(&rhs)?;
     if !dv.iter().all(|x| x.is_finite()) {
         return None;
     }
     let v1 = v0 + dv;
-    let impulse = (f - k * v1 * h_s - d * dv) * h_s;
+    let impulse = loaded
+        .iter()
+        .map(|s| wrench(&s.r_m, &s.end_force(&v1, &dv, h)))
+        .sum::<Vector6<f64>>()
+        * h;
     Some(Step { v1, dv, impulse })
 }
 
@@ -167,6 +219,31 @@ mod tests {
             tangent_stiffness_n_per_m: 0.0,
             tangent_damping_n_s_per_m: 0.0,
         }
+    }
+
+    /// The moments sum to G^T A G computed as matrices, G = [I, -[r]x].
+    #[test]
+    fn the_congruence_moments_equal_the_matrix_products() {
+        let samples = [
+            ([0.01, -0.02, 0.005], [0.0, 0.6, 0.8], 3000.0, 1000.0),
+            ([-0.015, 0.004, 0.02], [1.0, 0.0, 0.0], 500.0, 0.0),
+            ([0.0, 0.03, -0.01], [0.48, 0.6, -0.64], 0.0, 200.0),
+        ];
+        let mut moments = Congruence::new();
+        let mut direct = Matrix6::zeros();
+        for (r, n, cn, ct) in samples {
+            let (r, n) = (Vector3::from(r), Vector3::from(n));
+            moments.add(&r, &n, cn, ct);
+            let a = n * n.transpose() * cn + (Matrix3::identity() - n * n.transpose()) * ct;
+            let mut g = nalgebra::Matrix3x6::zeros();
+            g.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&Matrix3::identity());
+            g.fixed_view_mut::<3, 3>(0, 3)
+                .copy_from(&(-r.cross_matrix()));
+            direct += g.transpose() * a * g;
+        }
+        let diff = (moments.matrix() - direct).abs().max();
+        assert!(diff < 1e-9 * direct.abs().max(), "{diff}");
     }
 
     /// A mass on a spring and damper, stepped by hand: the 6x6 step is backward Euler on

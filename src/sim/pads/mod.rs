@@ -12,6 +12,7 @@
 pub(crate) mod compliant;
 pub(crate) mod implicit;
 pub(crate) mod layer;
+pub(crate) mod query;
 pub(crate) mod samples;
 
 pub(crate) use compliant::{CompliantPads, StepInput};
