@@ -166,15 +166,16 @@ fn press_fixture(
 
 #[test]
 fn barycenter_within_one_texel_on_the_flat_part() {
-    let (truth, cgx, force, solver, cells) = press_fixture(10.0, -10.0, 8.0, 0.3);
+    let (truth, cgx, force, solver, cells) = press_fixture(10.0, -10.0, 8.0, 1.5);
+    // Pressing into a fixed ball rolls the contact a little along the pad.
     assert!(
-        (truth - 8.0).abs() < 0.5,
+        (truth - 8.0).abs() < 1.5,
         "the fixture touches at cgx {truth}"
     );
-    // A twentieth of a texel: the skin is compressed along its own normal (on the arc the
-    // pad plate's travel along the link's x put it 0.5 mm short before).
+    // The cells integrate the layer's pressure: a patch a few cells long reads its centre to
+    // a fraction of a cell (one sample a cell, a 1.5 deg press: measured 0.23 mm flat, 0.02 mm on the arc).
     assert!(
-        (cgx - truth).abs() < TEXEL_MM / 20.0,
+        (cgx - truth).abs() < TEXEL_MM / 6.0,
         "read {cgx} mm, contact at {truth} mm"
     );
     assert!(solver > 0.5, "solver force {solver} N");
@@ -187,16 +188,16 @@ fn barycenter_within_one_texel_on_the_flat_part() {
 
 #[test]
 fn barycenter_within_one_texel_on_the_arc_part() {
-    let (truth, cgx, force, solver, cells) = press_fixture(10.0, 15.0, 30.0, 0.8);
+    let (truth, cgx, force, solver, cells) = press_fixture(10.0, 15.0, 30.0, 1.5);
     // Pressing into a fixed ball rolls the contact a little along the arc.
     assert!(
         (truth - 30.0).abs() < 2.0,
         "the fixture touches at cgx {truth}"
     );
-    // A twentieth of a texel: the skin is compressed along its own normal (on the arc the
-    // pad plate's travel along the link's x put it 0.5 mm short before).
+    // The cells integrate the layer's pressure: a patch a few cells long reads its centre to
+    // a fraction of a cell (one sample a cell, a 1.5 deg press: measured 0.23 mm flat, 0.02 mm on the arc).
     assert!(
-        (cgx - truth).abs() < TEXEL_MM / 20.0,
+        (cgx - truth).abs() < TEXEL_MM / 6.0,
         "read {cgx} mm, contact at {truth} mm"
     );
     assert!(solver > 0.5, "solver force {solver} N");
@@ -404,8 +405,9 @@ fn sensed_grasp_contact_through_fk_lies_on_the_object() {
         }
         let p = p.map(|v| v / w);
         let err = (Vec2::new(p[0], p[2]) - predicted).norm();
-        // The sensed contact mapped through FK lies on the exact cylinder (radius 15 mm), up
-        // to how far the soft contact lets the pad sink in (about 0.55 mm at 2.6 N).
+        // The sensed contact mapped through FK (onto the pad's rest surface) lies on the exact
+        // cylinder (radius 15 mm), up to how far the object indents the layer there.
+        let sink = hand.pad_compression_mm()[m];
         let o = hand.object_pose();
         let [qx, qy, qz, qw] = o.orientation_xyzw;
         let rot =
@@ -419,8 +421,8 @@ fn sensed_grasp_contact_through_fk_lies_on_the_object() {
             read.cgx_mm
         );
         assert!(
-            off_surface < 1.0,
-            "{finger}: fk of the sensed contact is {off_surface} mm off the object"
+            off_surface < sink + 0.3,
+            "{finger}: fk of the sensed contact is {off_surface} mm off the object, indentation {sink} mm"
         );
         // The solver's line-contact end points carry an arbitrary force split, so their
         // barycenter wanders by a few tenths of a millimetre.
@@ -564,9 +566,14 @@ fn disturbances_push_the_held_object() {
     ok(hand.disturb(Disturbance::Impulse {
         impulse_ns: [0.0, 0.05, 0.0],
     }));
-    ok(hand.advance(0.2));
+    // The pads' rubber takes the knock in shear and springs back: the object swings out.
+    let mut swing: f64 = 0.0;
+    for _ in 0..20 {
+        ok(hand.advance(0.01));
+        swing = swing.max(dist_mm(hand.object_pose().position_mm, before));
+    }
+    assert!(swing > 1.0, "{before:?}: swung out {swing} mm");
     let knocked = hand.object_pose().position_mm;
-    assert!(dist_mm(knocked, before) > 1.0, "{before:?} -> {knocked:?}");
     // A strong downward force for 0.3 s pulls it out of the grasp.
     ok(hand.disturb(Disturbance::Force {
         force_n: [0.0, 0.0, -20.0],
@@ -589,14 +596,14 @@ fn angle_between(a: [f64; 4], b: [f64; 4]) -> f64 {
     2.0 * dot.abs().min(1.0).acos()
 }
 
-/// Spin a pinched cylinder about the grasp axis (x0) at 5 rad/s; returns how far it turns in
-/// the next 0.3 s, rad.
-fn turn_after_spin(twist_radius_mm: f64) -> f64 {
-    let mut c = object_config(ObjectShape::Cylinder {
+/// Spin a pinched cylinder about the grasp axis (x0) at 5 rad/s: the pads' patches hold it
+/// (twist friction is the patches' own, mu times the integral of p r over each).
+#[test]
+fn the_pads_patches_stop_a_spin_about_the_grasp_axis() {
+    let c = object_config(ObjectShape::Cylinder {
         radius_mm: 20.0,
         length_mm: 60.0,
     });
-    c.physics.twist_friction_radius_mm = twist_radius_mm;
     let mut hand = ok(SimHand::new(&c));
     grasp(&mut hand, 2.0);
     assert!(hand.object_released());
@@ -604,27 +611,10 @@ fn turn_after_spin(twist_radius_mm: f64) -> f64 {
     ok(hand.spin_object([5.0, 0.0, 0.0]));
     ok(hand.advance(0.3));
     let turn = angle_between(before, hand.object_pose().orientation_xyzw);
-    eprintln!(
-        "twist radius {twist_radius_mm} mm: turned {:.1} deg",
-        turn.to_degrees()
-    );
-    turn
-}
-
-#[test]
-fn twist_friction_stops_a_spin_about_the_grasp_axis() {
-    // Soft-finger bound mu * N * r per pad. With mu 0.7, about 2 N per pad and r = 3 mm, the
-    // two pads brake with up to 8.4 mN*m; the 50 g, r 20 mm, 60 mm cylinder has
-    // I_x = m (3 r^2 + L^2) / 12 = 2.0e-5 kg m^2, so 5 rad/s stops within about 12 ms,
-    // after about 1.7 deg at most (the solver's line contacts brake too). Allow 6 deg for the
-    // force varying during the spin.
-    let with = turn_after_spin(3.0);
-    assert!(with.to_degrees() < 6.0, "turned {} deg", with.to_degrees());
-    // The solver's contacts alone let it turn further. With rigid pads that was 1.2 deg vs
-    // 0.1 deg; the compliant fingertip pads' line contacts now brake most of the spin by
-    // themselves (measured: 0.56 deg without, 0.32 deg with the twist model).
-    let without = turn_after_spin(0.0);
-    assert!(without > 1.3 * with, "without {without} vs with {with} rad");
+    // A line contact 2 x 10 mm long at about 2 N per pad, mu 0.7: about mu F L / 4 = 3.5 mN*m
+    // per pad; the 50 g cylinder's I_x = m (3 r^2 + L^2) / 12 = 2.0e-5 kg m^2 stops 5 rad/s
+    // within 15 ms, after 2 deg at most. Allow 6 deg for the force varying during the spin.
+    assert!(turn.to_degrees() < 6.0, "turned {} deg", turn.to_degrees());
 }
 
 #[test]

@@ -198,7 +198,7 @@ fn bad_campaign_files_name_the_line() {
         "no element 3",
     );
     refused(
-        "runs = 5\nseed = 1\n[vary]\n\"world.tactile.patch_model\" = { uniform = [0.0, 1.0] }\n",
+        "runs = 5\nseed = 1\n[vary]\n\"world.tactile.patch_kernel\" = { uniform = [0.0, 1.0] }\n",
         5,
         "a string",
     );

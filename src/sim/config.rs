@@ -215,41 +215,31 @@ impl MotorOptions {
     };
 }
 
-/// The elastomer of a fingertip (distal) tactile pad: the pad surface rides on a prismatic
-/// spring along the pad's outward normal, so a grasp's compliance sits in the pads and the
-/// tactile force is the spring's compression force.
+/// The rubber of a fingertip (distal) tactile pad, the simulator's compliant contact
+/// (`sim::pads`): an elastic-foundation layer over the sensor cells whose pressure pushes the
+/// object and is the tactile image.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PadOptions {
-    /// Normal stiffness of the pad, N/mm.
+    /// Normal stiffness of the pad at the reference contact (the paper's cylinder across the
+    /// pad at the desired force), N/mm: it calibrates the layer's modulus.
     pub stiffness_n_per_mm: f64,
-    /// Normal damping of the pad, N*s/m.
-    pub damping_n_s_per_m: f64,
-    /// Elastomer thickness: the pad cannot be compressed further than this, mm.
+    /// Thickness of the rubber over the rigid core: past it the layer is much stiffer, mm.
     pub thickness_mm: f64,
-    /// Mass of the moving pad surface, g.
+    /// Mass of the pad (rubber and sensor) carried by its link, g.
     pub mass_g: f64,
-    /// Strips the pad's collider is cut into across its width, each its own convex piece
-    /// (1 = one hull). rapier solves a contact line across one hull as one or two points,
-    /// often a single point that cannot resist the object tipping about the pad's length
-    /// axis (the cylinder used to turn 27-38 degrees over a run); with a contact manifold
-    /// per strip the line is held at points spread over the pad's width, like the
-    /// elastomer's distributed pressure. Default 3.
-    #[serde(default = "default_pad_strips")]
-    pub strips: usize,
     /// Hunt-Crossley dissipation of the compliant pad's layer, s/m: the damping of a sample is
     /// this times its elastic force (3 s/m gives the sprung pad's 10 N*s/m at about 3.3 N).
     /// Default 3.
     #[serde(default = "default_pad_dissipation")]
     pub dissipation_s_per_m: f64,
-    /// Samples of the compliant pad's layer per cell and side (1 = one per cell). Default 2.
+    /// Samples of the compliant pad's layer per cell and side (1 = one per cell, at the cell's
+    /// centre). Default 1: the convergence study (`tests/sim_convergence.rs`) finds 2 or 3
+    /// change no outcome.
     #[serde(default = "default_pad_samples")]
     pub samples_per_cell: usize,
 }
 
-fn default_pad_strips() -> usize {
-    PadOptions::SDH2.strips
-}
 fn default_pad_dissipation() -> f64 {
     PadOptions::SDH2.dissipation_s_per_m
 }
@@ -257,29 +247,15 @@ fn default_pad_samples() -> usize {
     PadOptions::SDH2.samples_per_cell
 }
 
-/// How the fingertip pads are simulated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PadModel {
-    /// A rigid collider on a 20 g body on a prismatic spring joint, solved by rapier.
-    Sprung,
-    /// The simulator's elastic-foundation layer (`sim::pads`), sampled on the cells and
-    /// stepped implicitly; its pressure field is the tactile image.
-    #[default]
-    Compliant,
-}
-
 impl PadOptions {
     /// The SDH2 fingertip pads (see ARCHITECTURE.md, "Actuators and pads", for where the
     /// numbers come from).
     pub const SDH2: PadOptions = PadOptions {
         stiffness_n_per_mm: 3.0,
-        damping_n_s_per_m: 10.0,
         thickness_mm: 3.0,
         mass_g: 20.0,
-        strips: 3,
         dissipation_s_per_m: 3.0,
-        samples_per_cell: 2,
+        samples_per_cell: 1,
     };
 
     fn validate(&self) -> Result<(), SimConfigError> {
@@ -287,13 +263,6 @@ impl PadOptions {
             "physics.fingertip_pad.stiffness_n_per_mm",
             self.stiffness_n_per_mm,
             1e4,
-        )?;
-        check_range(
-            "physics.fingertip_pad.damping_n_s_per_m",
-            self.damping_n_s_per_m,
-            0.0,
-            1e4,
-            "must be finite and within 0..10000",
         )?;
         check_range(
             "physics.fingertip_pad.thickness_mm",
@@ -308,13 +277,6 @@ impl PadOptions {
             0.1,
             100.0,
             "must be finite and within 0.1..100 g",
-        )?;
-        check_range(
-            "physics.fingertip_pad.strips",
-            self.strips as f64,
-            1.0,
-            16.0,
-            "must be a whole number within 1..16",
         )?;
         check_range(
             "physics.fingertip_pad.dissipation_s_per_m",
@@ -376,23 +338,14 @@ pub struct PhysicsOptions {
     /// The fingertip pads' elastomer. Default: [`PadOptions::SDH2`].
     #[serde(default)]
     pub fingertip_pad: PadOptions,
-    /// How the fingertip pads are simulated. Default: [`PadModel::Sprung`].
-    #[serde(default)]
-    pub pad_model: PadModel,
     /// The object is a fixture (kinematic, it cannot fall) until the solver normal force on
     /// f1's pads and on f2's pads both reach this value, then it becomes dynamic for good.
     /// 0 makes it dynamic from t = 0. N.
     pub object_release_force_n: f64,
     /// Penetration the contact solver leaves uncorrected (rapier's allowed linear error), mm.
     pub allowed_penetration_mm: f64,
-    /// Angular velocity damping of the object, 1/s (0 = none). Point contacts have no twist
-    /// friction in rapier; a little damping keeps a pinched object from spinning freely.
+    /// Angular velocity damping of the object, 1/s (0 = none).
     pub object_angular_damping_per_s: f64,
-    /// Soft-finger contact: each pad that presses the object with normal force N resists the
-    /// object's spin about the pad's contact normal with a torque of up to mu * N * r, r this
-    /// radius, mm (0 = rapier's point contacts only, which have no twist friction between a
-    /// multibody finger and the object). For a pressure patch of radius a, r = 2a/3.
-    pub twist_friction_radius_mm: f64,
 }
 
 impl Default for PhysicsOptions {
@@ -405,11 +358,9 @@ impl Default for PhysicsOptions {
             distal_motor: MotorOptions::SDH2_DISTAL,
             current_limit_a: ros_current_limit_a(),
             fingertip_pad: PadOptions::SDH2,
-            pad_model: PadModel::Compliant,
             object_release_force_n: 0.5,
             allowed_penetration_mm: 0.1,
             object_angular_damping_per_s: 0.5,
-            twist_friction_radius_mm: 0.0,
         }
     }
 }
@@ -462,13 +413,6 @@ impl PhysicsOptions {
             0.0,
             1e3,
             "must be finite and within 0..1000",
-        )?;
-        check_range(
-            "physics.twist_friction_radius_mm",
-            self.twist_friction_radius_mm,
-            0.0,
-            20.0,
-            "must be finite and within 0..20 mm",
         )
     }
 }
@@ -700,19 +644,8 @@ impl ObjectSpec {
     }
 }
 
-/// Which contact-patch model turns solver contacts into texel values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PatchModelKind {
-    /// The pad is a compliant skin `skin_depth_mm` thick: texels share the pad's solver
-    /// normal force in proportion to how far the exact object reaches into the skin at their
-    /// centres. Smooth as the object rolls, whatever the hull resolution (default).
-    Skin,
-    /// Each solver contact point's force is spread with the B-spline `patch_kernel`.
-    Kernel,
-}
-
-/// How one solver contact's force is spread over the texels around it (`Kernel` model).
+/// How one solver contact's force on a rigid (proximal) pad is spread over the texels around
+/// it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PatchKernel {
@@ -724,13 +657,14 @@ pub enum PatchKernel {
     Cubic,
 }
 
-/// The tactile-pad model: patch model, sensitivity, threshold, noise and frame rate.
+/// The tactile-pad model: sensitivity, threshold, noise and frame rate.
 ///
-/// Either patch model shares out exactly the solver's normal force on the pad (minus what
-/// falls off the sensing area or on masked cells), so `tactile::extract_contact` with the
-/// same `newtons_per_count` reads the force back. The `Kernel` model's B-splines sum to one
-/// and reproduce linear functions on the texel grid, so an isolated contact away from the
-/// edges is also read back at exactly its position (before threshold, noise and rounding).
+/// A fingertip pad's image is its compliant layer's pressure integrated over each cell (the
+/// force the pad applies). A proximal pad is a rigid rapier collider: each solver contact's
+/// normal force is spread with the B-spline `patch_kernel`, whose weights sum to one and
+/// reproduce linear functions on the texel grid, so `tactile::extract_contact` with the same
+/// `newtons_per_count` reads the force back, and an isolated contact away from the edges its
+/// position (before threshold, noise and rounding).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TactileOptions {
@@ -742,21 +676,25 @@ pub struct TactileOptions {
     pub noise_std_counts: f64,
     /// Rate at which new frames appear; frames are held in between, Hz.
     pub frame_rate_hz: f64,
-    /// The contact-patch model.
-    pub patch_model: PatchModelKind,
-    /// Thickness of the compliant skin of the `Skin` model, mm.
-    pub skin_depth_mm: f64,
-    /// Spread of one contact over the texels (`Kernel` model).
+    /// Spread of one solver contact over the texels of a rigid (proximal) pad. Default
+    /// quadratic.
+    #[serde(default = "default_patch_kernel")]
     pub patch_kernel: PatchKernel,
-    /// Contact points further than this from the pad surface (inside or outside) are not
-    /// sensed (contacts on the back or the sides of a link), mm. rapier's contacts are soft
-    /// (about 1-2 N/mm against a fixture), so a hard press sinks a few mm: keep this well
-    /// above the expected penetration and below the link thickness (about 24 mm).
+    /// Solver contacts on a rigid pad further than this from its surface (inside or outside)
+    /// are not sensed (contacts on the back or the sides of a link), mm. Default 6.
+    #[serde(default = "default_max_surface_distance_mm")]
     pub max_surface_distance_mm: f64,
     /// How the pads differ from their load image (`[world.tactile.imperfections]`, see
     /// `tactile::ImperfectionOptions`); absent = none.
     #[serde(default, skip_serializing_if = "ImperfectionOptions::is_none")]
     pub imperfections: ImperfectionOptions,
+}
+
+fn default_patch_kernel() -> PatchKernel {
+    PatchKernel::Quadratic
+}
+fn default_max_surface_distance_mm() -> f64 {
+    6.0
 }
 
 impl Default for TactileOptions {
@@ -766,10 +704,8 @@ impl Default for TactileOptions {
             threshold_counts: 10,
             noise_std_counts: 2.0,
             frame_rate_hz: 30.0,
-            patch_model: PatchModelKind::Skin,
-            skin_depth_mm: 1.0,
-            patch_kernel: PatchKernel::Quadratic,
-            max_surface_distance_mm: 6.0,
+            patch_kernel: default_patch_kernel(),
+            max_surface_distance_mm: default_max_surface_distance_mm(),
             imperfections: ImperfectionOptions::default(),
         }
     }
@@ -794,7 +730,6 @@ impl TactileOptions {
             "must be finite and within 0..1000",
         )?;
         check_positive("tactile.frame_rate_hz", self.frame_rate_hz, 1e5)?;
-        check_positive("tactile.skin_depth_mm", self.skin_depth_mm, 20.0)?;
         check_positive(
             "tactile.max_surface_distance_mm",
             self.max_surface_distance_mm,
@@ -823,25 +758,32 @@ mod tests {
         assert_eq!(back, c);
     }
 
+    /// The removed pad mechanisms' keys are refused with their names, not ignored.
     #[test]
-    fn pad_strips_are_a_whole_number_from_1_to_16_and_default_to_3() {
-        let mut c = SimConfig::default();
-        assert_eq!(c.physics.fingertip_pad.strips, 3);
-        for bad in [0, 17] {
-            c.physics.fingertip_pad.strips = bad;
-            let msg = c.validate().map_err(|e| e.to_string()).err();
+    fn the_sprung_pads_keys_are_refused() {
+        let pad = "stiffness_n_per_mm = 3.0\nthickness_mm = 3.0\nmass_g = 20.0\n";
+        assert_eq!(
+            toml::from_str::<PadOptions>(pad).ok(),
+            Some(PadOptions::SDH2)
+        );
+        for old in ["strips = 3\n", "damping_n_s_per_m = 10.0\n"] {
+            let e = toml::from_str::<PadOptions>(&format!("{pad}{old}"))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default();
             assert!(
-                msg.as_deref()
-                    .is_some_and(|m| m.contains("physics.fingertip_pad.strips")),
-                "{bad}: {msg:?}"
+                e.contains(old.split(' ').next().unwrap_or("?")),
+                "{old}: {e}"
             );
         }
-        // A pad table written before the field existed still loads, with the default.
-        let pad: PadOptions = toml::from_str(
-            "stiffness_n_per_mm = 3.0\ndamping_n_s_per_m = 10.0\nthickness_mm = 3.0\nmass_g = 20.0\n",
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(pad, PadOptions::SDH2);
+        let tactile = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\n";
+        let t: TactileOptions = toml::from_str(tactile).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(t.patch_kernel, PatchKernel::Quadratic);
+        let e = toml::from_str::<TactileOptions>(&format!("{tactile}patch_model = \"skin\"\n"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("patch_model"), "{e}");
     }
 
     #[test]
@@ -881,7 +823,7 @@ colour = "red"
             toml::from_str::<ObjectShape>(ok).ok(),
             Some(ObjectShape::Sphere { radius_mm: 10.0 })
         );
-        let text = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\npatch_model = \"kernel\"\nskin_depth_mm = 1.0\npatch_kernel = \"cubic\"\nmax_surface_distance_mm = 3.0\nsensitivity = 0.5\n";
+        let text = "newtons_per_count = 0.001\nthreshold_counts = 10\nnoise_std_counts = 0.0\nframe_rate_hz = 30.0\npatch_kernel = \"cubic\"\nmax_surface_distance_mm = 3.0\nsensitivity = 0.5\n";
         assert!(toml::from_str::<TactileOptions>(text).is_err());
     }
 }

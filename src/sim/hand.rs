@@ -1,15 +1,9 @@
 //! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
 //! recordings (link poses, object pose, ground-truth solver contacts, visual shapes).
 
-use super::chain::f64_vector;
-use super::config::{ObjectShape, PatchModelKind, SimConfig, SimConfigError};
+use super::config::{ObjectShape, SimConfig, SimConfigError};
 use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
-use super::skin::{SkinSample, object_sdf_mm, skin_samples};
-
-/// The skin model only looks this far (mm, along the pad) beyond the solver's contact points
-/// for the patch; across the pad it looks at the whole width.
-const SKIN_SEARCH_MM: f64 = 10.0;
 use super::servo::Reference;
 use super::world::{BuildError, RawContact, World, motor_of};
 use crate::backend::{
@@ -17,7 +11,7 @@ use crate::backend::{
 };
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::tactile::{Imperfection, MatrixLayout, TactileFrame};
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use rapier3d::prelude::{RigidBodyType, Vector};
 use thiserror::Error;
 
@@ -143,9 +137,6 @@ pub struct SimHand {
     /// The compliant pads' contacts of the last step (one per loaded pad).
     pad_contacts: Vec<RawContact>,
     samples: Vec<RawContact>,
-    skin: Vec<Vec<SkinSample>>,
-    pad_force_n: Vec<f64>,
-    weights: Vec<f64>,
 }
 
 impl SimHand {
@@ -159,12 +150,6 @@ impl SimHand {
         let config = &config;
         let model = HandModel::sdh2()?;
         let world = World::build(&model, config)?;
-        let skin: Vec<Vec<SkinSample>> = world
-            .pads
-            .iter()
-            .map(|p| MatrixLayout::of(p.matrix).map_or_else(Vec::new, |m| skin_samples(&m)))
-            .collect();
-        let pads = world.pads.len();
         let q0 = JointVector::from_deg(config.initial_joints_deg);
         let mut hand = SimHand {
             config: config.clone(),
@@ -181,9 +166,6 @@ impl SimHand {
             contacts: Vec::new(),
             pad_contacts: Vec::new(),
             samples: Vec::new(),
-            skin,
-            pad_force_n: vec![0.0; pads],
-            weights: Vec::new(),
         };
         hand.patch.maybe_publish(0.0);
         Ok(hand)
@@ -214,20 +196,12 @@ impl SimHand {
             self.force_until_step = None;
         }
         self.pad_contacts.clear();
-        if self.world.compliant.is_some() {
-            // The compliant pads' own friction holds twist; they push before rapier steps.
-            self.world.step_compliant_pads(
-                self.config.gravity_m_s2,
-                self.config.object.friction,
-                &mut self.pad_contacts,
-            );
-        } else {
-            self.world.apply_twist_friction(
-                &self.contacts,
-                self.config.object.friction,
-                self.config.physics.twist_friction_radius_mm,
-            );
-        }
+        // The compliant pads push (and hold, twist included) before rapier steps.
+        self.world.step_compliant_pads(
+            self.config.gravity_m_s2,
+            self.config.object.friction,
+            &mut self.pad_contacts,
+        );
         self.world.pw.step();
         self.steps += 1;
         self.world
@@ -270,141 +244,36 @@ impl SimHand {
         Ok(())
     }
 
+    /// The tactile frame from this step's forces: each compliant pad's samples' forces into
+    /// the cells that read them (the pressure integrated over each cell), and each rigid
+    /// (proximal) pad's solver contacts spread by the kernel (`[world.tactile] patch_kernel`).
     fn update_tactile(&mut self) {
         self.patch.clear();
         let max_d = self.config.tactile.max_surface_distance_mm;
-        let skin = self.config.tactile.patch_model == PatchModelKind::Skin;
-        let object_from_world = self
-            .world
-            .pw
-            .bodies
-            .get(self.world.object_body)
-            .map(|b| self.world.units.iso_mm(b.position()).inverse());
-        self.pad_force_n.iter_mut().for_each(|f| *f = 0.0);
         let npc = self.patch.newtons_per_count();
-        // The compliant pads' image: each sample's force into the cell that reads it.
-        let compliant = |pad: usize| {
-            self.world
-                .compliant
-                .as_ref()
-                .is_some_and(|c| c.patch_of(pad).is_some())
-        };
-        if let Some(cp) = &self.world.compliant {
-            for p in &cp.patches {
-                for (s, f) in p.samples().iter().zip(&p.sample_force_n) {
-                    if *f > 0.0 {
-                        self.patch.add_counts(s.cell, f / npc);
-                    }
-                }
-            }
-        }
-        if skin {
-            for c in &self.contacts {
-                if compliant(c.pad) {
-                    continue;
-                }
-                let pad = self.world.pads[c.pad];
-                let (Some(layout), Some(pose)) =
-                    (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(c.pad))
-                else {
-                    continue;
-                };
-                let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
-                if pad_coordinates(layout.part, [p.x, p.y, p.z])
-                    .surface_distance_mm
-                    .abs()
-                    <= max_d
+        for p in &self.world.compliant.patches {
+            for (s, f) in p.samples().iter().zip(&p.sample_force_n) {
+                if let Some(cell) = s.cell
+                    && *f > 0.0
                 {
-                    self.pad_force_n[c.pad] += c.force_n;
+                    self.patch.add_counts(cell, f / npc);
                 }
             }
         }
-        let depth = self.config.tactile.skin_depth_mm;
-        for pi in 0..self.world.pads.len() {
-            if compliant(pi) {
+        for c in &self.samples {
+            if self.world.compliant.patch_of(c.pad).is_some() {
                 continue;
             }
-            let force = self.pad_force_n[pi];
-            let pad = self.world.pads[pi];
-            if skin
-                && force > 0.0
-                && let (Some(pose), Some(obj), Some(layout)) = (
-                    self.world.pad_pose_mm(pi),
-                    object_from_world,
-                    MatrixLayout::of(pad.matrix),
-                )
-            {
-                // Only the part of the pad around the solver's contact points.
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for c in self.samples.iter().filter(|c| c.pad == pi) {
-                    let p =
-                        pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
-                    let cgx = pad_coordinates(layout.part, [p.x, p.y, p.z]).cgx_mm;
-                    (lo, hi) = (lo.min(cgx), hi.max(cgx));
-                }
-                // The compressed skin: the rest surface moved in along its own normals by
-                // the pad's travel along the contact normal, d = x (n_c . x_link). The
-                // physics moves the pad as a plate along x_link, which on the arc would put
-                // the patch R x sin(a) / (R + r) short of where an elastomer compressed
-                // along its normal is pressed (0.5 mm at 30 deg, 2.4 mm compression).
-                let link = self.world.link_pose_mm(pad.link).unwrap_or(pose);
-                let normal = self
-                    .contacts
-                    .iter()
-                    .filter(|c| c.pad == pi && c.force_n > 0.0)
-                    .map(|c| f64_vector(c.normal) * c.force_n)
-                    .sum::<Vector3<f64>>();
-                let along = (link.rotation.inverse() * normal)
-                    .try_normalize(1e-12)
-                    .map_or(1.0, |n| n.x.max(0.0));
-                let d = self.world.pad_compression_mm(pi) * along;
-                let to_object = obj * link;
-                let shape = &self.config.object.shape;
-                let reach = SKIN_SEARCH_MM;
-                self.weights.clear();
-                self.weights.extend(self.skin[pi].iter().map(|t| {
-                    // Along the pad only: across it, where rapier puts a line contact's
-                    // solver point (anywhere from edge to edge) says nothing about the patch.
-                    let near = t.cgx_mm >= lo - reach && t.cgx_mm <= hi + reach;
-                    if !near {
-                        return 0.0;
-                    }
-                    let [px, py, pz] = t.link_mm;
-                    let [nx, ny, nz] = t.normal_link;
-                    let q = to_object * Point3::new(px - d * nx, py - d * ny, pz - d * nz);
-                    (depth - object_sdf_mm(shape, [q.x, q.y, q.z])).max(0.0)
-                }));
-                let total: f64 = self.weights.iter().sum();
-                if total > 0.0 {
-                    let scale = force / total / npc;
-                    for (t, w) in self.skin[pi].iter().zip(&self.weights) {
-                        if *w > 0.0 {
-                            for (cell, b) in t.targets {
-                                if let Some(cell) = cell {
-                                    self.patch.add_counts(cell, w * b * scale);
-                                }
-                            }
-                        }
-                    }
-                    continue;
-                }
-            }
-            // Kernel model, or no texel within the skin of the exact shape: spread the
-            // manifold samples.
-            if skin && force <= 0.0 {
+            let pad = self.world.pads[c.pad];
+            let (Some(layout), Some(pose)) =
+                (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(c.pad))
+            else {
                 continue;
-            }
-            for c in self.samples.iter().filter(|c| c.pad == pi) {
-                let (Some(layout), Some(pose)) =
-                    (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(pi))
-                else {
-                    continue;
-                };
-                let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
-                let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
-                if pc.surface_distance_mm.abs() <= max_d {
-                    self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
-                }
+            };
+            let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
+            let pc = pad_coordinates(layout.part, [p.x, p.y, p.z]);
+            if pc.surface_distance_mm.abs() <= max_d {
+                self.patch.deposit(&layout, pc.cgx_mm, pc.cgy_mm, c.force_n);
             }
         }
     }
@@ -511,14 +380,17 @@ impl SimHand {
     }
 
     /// Normal force each fingertip's compliant pad applied to the object over the last step,
-    /// N, by tactile matrix: the sum of its samples' normal forces, under the cells and on the
-    /// rubber beyond them (0 for a pad that is not compliant).
-    pub fn compliant_pad_forces_n(&self) -> [f64; 6] {
-        let mut f = [0.0; 6];
-        if let Some(cp) = &self.world.compliant {
-            for p in &cp.patches {
-                if let Some(slot) = f.get_mut(self.world.pads[p.pad].matrix) {
-                    *slot += p.sample_force_n.iter().sum::<f64>();
+    /// N, by tactile matrix: (the sum over the samples its cells read, the sum over the rubber
+    /// no cell reads: the border rows and the masked cells). 0 for a rigid pad.
+    pub fn compliant_pad_forces_n(&self) -> [(f64, f64); 6] {
+        let mut f = [(0.0, 0.0); 6];
+        for p in &self.world.compliant.patches {
+            if let Some(slot) = f.get_mut(self.world.pads[p.pad].matrix) {
+                for (s, force) in p.samples().iter().zip(&p.sample_force_n) {
+                    match s.cell {
+                        Some(_) => slot.0 += force,
+                        None => slot.1 += force,
+                    }
                 }
             }
         }

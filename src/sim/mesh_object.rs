@@ -73,8 +73,6 @@ pub struct ObjectMesh {
     /// The collider's convex pieces, as the points whose hull each is, mm: one piece (the
     /// mesh's convex hull) or the pieces of the convex decomposition.
     pub pieces_mm: Vec<Vec<[f64; 3]>>,
-    /// The pieces as shapes in mm, for signed distances.
-    pieces: Vec<SharedShape>,
 }
 
 impl ObjectMesh {
@@ -147,7 +145,6 @@ impl ObjectMesh {
             center_of_mass_mm: [com.x, com.y, com.z].map(f64::from),
             inertia_per_kg_mm2,
             pieces_mm,
-            pieces,
         })
     }
 
@@ -184,20 +181,6 @@ impl ObjectMesh {
             mass_kg as f32,
             inertia,
         )
-    }
-
-    /// Signed distance (mm, negative inside) from `q` (object frame, mm) to the collider: the
-    /// nearest piece's (exact outside the union of the pieces, the right sign inside).
-    pub(crate) fn sdf_mm(&self, q: [f64; 3]) -> f64 {
-        let p = vec_mm(q);
-        self.pieces
-            .iter()
-            .map(|s| {
-                let proj = s.project_local_point(p, false);
-                let d = f64::from((proj.point - p).length());
-                if proj.is_inside { -d } else { d }
-            })
-            .fold(f64::INFINITY, f64::min)
     }
 }
 
@@ -337,13 +320,32 @@ mod tests {
         }
     }
 
+    /// The pads query the hull's triangle mesh: the chord under a point 1 mm inside the top,
+    /// and the distance from points outside.
     #[test]
-    fn signed_distance_to_the_hull() {
+    fn the_pads_query_the_hull() {
+        use crate::sim::pads::query::ObjectQuery;
+        use nalgebra::{Point3, Vector3};
         let m = ObjectMesh::from_mesh(&cuboid(), 1.0, false, Path::new("c.stl"))
             .unwrap_or_else(|e| panic!("{e}"));
-        assert!((m.sdf_mm([5.0, 10.0, 33.0]) - 3.0).abs() < 1e-4);
-        assert!((m.sdf_mm([5.0, 10.0, 29.0]) + 1.0).abs() < 1e-4);
-        assert!((m.sdf_mm([-3.0, 10.0, 15.0]) - 3.0).abs() < 1e-4);
+        let shape = m
+            .shape(Units::MILLIMETRES)
+            .unwrap_or_else(|| panic!("hull"));
+        let q = ObjectQuery::of(&shape, Units::MILLIMETRES);
+        assert!(matches!(q, ObjectQuery::Hull(_)), "{q:?}");
+        let down = -Vector3::z();
+        let chord = q.indentation_mm(&Point3::new(5.0, 10.0, 29.0), &down);
+        assert!(
+            matches!(chord, Ok(d) if (d - 1.0).abs() < 1e-4),
+            "{chord:?}"
+        );
+        for p in [[5.0, 10.0, 33.0], [-3.0, 10.0, 15.0]] {
+            let d = q.indentation_mm(&Point3::from(p), &down);
+            assert!(
+                matches!(d, Err(d) if (d - 3.0).abs() < 1e-4),
+                "{p:?}: {d:?}"
+            );
+        }
     }
 
     #[test]

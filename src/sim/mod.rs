@@ -2,31 +2,33 @@
 //! pads that produce frames in the real DSACON layout.
 //!
 //! - Frames and units: rapier runs in the paper's world frame (x0 from f1 toward f2, z0 along
-//!   the stretched fingers), f32 inside, in metres or millimetres depending on the object
-//!   (`units`: parry's contacts on the fingertip arc need millimetres for hulls and balls,
-//!   rapier's one-point line contacts need metres), `length_unit` 0.1 m; everything public is
-//!   mm and f64. The URDF palm frame maps to the world by the translation
+//!   the stretched fingers), f32 inside, in millimetres (`units`), `length_unit` 0.1 m;
+//!   everything public is mm and f64. The URDF palm frame maps to the world by the translation
 //!   [`WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
 //! - Hand ([`model`](HandModel)): `assets/sdh2.urdf` read by our own urdf-rs loader; a fixed
 //!   palm and kinematic finger links posed by forward kinematics (`chain`) from one axis
 //!   drive per SDH2 axis (`drive`: a geared joint with the diagonal of the mass matrix as
 //!   inertia, a PI position servo saturated at the current-limited torque, loaded by the
 //!   pads' contact forces and the links' weight; the base mimic is the kinematics'), the
-//!   servo reference rate-limited to the velocity limits; joint limits from the URDF. Each
-//!   fingertip's colliders ride on a dynamic pad body on a spring joint (the elastomer), so
-//!   rapier solves the pads and the object together. Fingertip collision hull = the paper's sensor surface (16 mm flat + 60 mm arc,
-//!   vertices every 0.5 deg, `assets/sdh2_fingertip.stl`). Sleeping off, contact recycling
-//!   off, Coulomb friction, plus soft-finger twist friction (`twist_friction_radius_mm`)
-//!   about each pad's contact normal, which rapier's point contacts lack. The thumb
-//!   starts folded back (-90 deg), clear of the object.
+//!   servo reference rate-limited to the velocity limits; joint limits from the URDF. The
+//!   thumb starts folded back (-90 deg), clear of the object.
+//! - Fingertip pads ([`pads`]): the simulator's own compliant contact, not rapier's. Each
+//!   fingertip's sensor surface (16 mm flat + 60 mm arc) is an elastic-foundation layer
+//!   sampled on the DSACON32m cells; the object's indentation at each sample (parry's
+//!   geometry, closed forms for the primitives) gives a Hunt-Crossley pressure and a stick
+//!   anchor bounded by Coulomb friction; the pads' forces are linearised over the object's
+//!   6 dof and stepped implicitly, their reaction loads the axis drives. The palm and the
+//!   proximal links are rapier colliders (sleeping off, contact recycling off, Coulomb
+//!   friction).
 //! - Object: cylinder and ellipsoid (exact), two-curvature body (convex hull, `facet_deg`),
 //!   sphere, box, or a user's closed mesh (`mesh_object`: convex hull or VHACD pieces, the
 //!   mesh's own mass properties). It is a fixture until both opposed fingers press it with
 //!   `physics.object_release_force_n`, then dynamic for good.
-//! - Tactile: when a frame is due (`frame_rate_hz`, held in between), each pad's solver normal
-//!   force (impulse / dt) is shared over its texels by the skin model (exact-shape
-//!   penetration, see `skin`) or the B-spline kernel model, then noise, threshold, 12-bit.
-//!   `tactile::extract_contact` with the same `newtons_per_count` reads the force back.
+//! - Tactile: when a frame is due (`frame_rate_hz`, held in between), each fingertip pad's
+//!   samples' forces are summed into the cells that read them (the same pressure field that
+//!   pushes the object), each proximal pad's solver contacts are spread by the B-spline
+//!   kernel; then noise, threshold, 12-bit. `tactile::extract_contact` with the same
+//!   `newtons_per_count` reads the force back.
 //! - Speed anchor ([`Pinch`]): MuJoCo's two-finger pinch (`bench/mujoco/pinch.xml`)
 //!   rebuilt value for value (a rapier multibody, as MuJoCo's articulated fingers, with the
 //!   hand's solver settings but its own substeps and sweeps), timed by
@@ -47,14 +49,13 @@ mod pads;
 mod patch;
 mod pinch;
 mod servo;
-mod skin;
 mod two_curvature;
 mod units;
 mod world;
 
 pub use config::{
-    MotorOptions, ObjectShape, ObjectSpec, PadModel, PadOptions, PatchKernel, PatchModelKind,
-    PhysicsOptions, SimConfig, SimConfigError, TactileOptions,
+    MotorOptions, ObjectShape, ObjectSpec, PadOptions, PatchKernel, PhysicsOptions, SimConfig,
+    SimConfigError, TactileOptions,
 };
 pub use geometry::{
     FINGERTIP_ARC_STEP_DEG, MeshError, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM,

@@ -2,7 +2,7 @@
 //! convex hull with a closed-form bounding box for the two-curvature body, or a user's mesh's
 //! hull or convex pieces) and body.
 
-use super::config::{ObjectShape, PadModel, SimConfig};
+use super::config::{ObjectShape, SimConfig};
 use super::ellipsoid::Ellipsoid;
 use super::geometry::two_curvature_points_mm;
 use super::two_curvature::TwoCurvatureHull;
@@ -80,11 +80,7 @@ pub(crate) fn insert_object(
             .pose(u.pose(&pose_mm))
             .can_sleep(false)
             // The compliant pads' step applies the object's weight (see `pads::StepInput`).
-            .gravity_scale(if config.physics.pad_model == PadModel::Compliant {
-                0.0
-            } else {
-                1.0
-            })
+            .gravity_scale(0.0)
             .angular_damping(config.physics.object_angular_damping_per_s as f32),
     );
     let shape = object_shape(&o.shape, u)
@@ -250,7 +246,7 @@ mod tests {
         surface: impl Fn(nalgebra::Vector3<f64>) -> Vec<[f64; 3]>,
         object: &ObjectShape,
     ) -> Vec<(i32, f64, f64, Option<f64>)> {
-        let u = Units::for_object(object);
+        let u = Units::MILLIMETRES;
         let pad = fingertip_hull(u);
         let shape = object_shape(object, u).unwrap();
         let mut wrong = Vec::new();
@@ -312,7 +308,7 @@ mod tests {
         let mut wrong = Vec::new();
         for r in [5.0, 20.0] {
             let sphere = ObjectShape::Sphere { radius_mm: r };
-            let u = Units::for_object(&sphere);
+            let u = Units::MILLIMETRES;
             let pad = fingertip_hull(u);
             let ball = object_shape(&sphere, u).unwrap();
             for k in 0..40 {

@@ -1,22 +1,9 @@
 //! The length unit of a hand world in rapier, and the conversions at its edge (everything
-//! outside `sim::world` is mm, N, N*m and f64).
-//!
-//! Why it is not always metres: parry 0.31's contact manifolds between the fingertip hull and
-//! a convex hull or a ball are wrong near the pad's arc when the world is in metres, and right
-//! in millimetres (`sim::objects` tests: the scenarios' ellipsoid at known gaps along the arc,
-//! 66 of 900 poses wrong in metres, by up to 10 mm, penetrations reported as gaps; the
-//! two-curvature body 6 of 900; a 5 mm ball 147 of 160; none of them in millimetres). The exact
-//! cylinder's contacts are right in both, but rapier reports its line contact on a pad as one
-//! point, and where that point sits depends on the unit: mid-pad in metres, at the pad's edge
-//! in millimetres, where the held cylinder creeps (1.2 against 3.1 mm over a 5 s hold) and
-//! the cylinder campaign met 163 of 200 with 11 drops (198 and 0 in metres). The two-curvature
-//! body's flanks make line contacts too: in millimetres its campaign met 123 of the first 137
-//! runs with 8 drops, in metres 132 with none. So the bodies with line or face contacts
-//! (cylinder, two-curvature body, box) live in metres, those with point contacts (ellipsoid,
-//! sphere) in millimetres: the ellipsoid campaign meets 191 of 200 with 2 drops in
-//! millimetres, 170 with 18 in metres.
+//! outside `sim::world` is mm, N, N*m and f64). Every hand world is in millimetres, at the
+//! scale parry's f32 tolerances suit: its queries on a 20-60 mm object in metres are off by
+//! up to millimetres (a ray cast from inside a hull, `sim::pads::query` tests). The pinch
+//! bench's own scene is in metres, as MuJoCo's.
 
-use super::config::ObjectShape;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rapier3d::prelude::*;
 
@@ -28,24 +15,13 @@ pub(crate) struct Units {
 }
 
 impl Units {
-    /// Metres.
+    /// Metres (the pads' tests run in both units).
+    #[cfg(test)]
     pub const METRES: Units = Units {
         mm_per_unit: 1000.0,
     };
     /// Millimetres.
     pub const MILLIMETRES: Units = Units { mm_per_unit: 1.0 };
-
-    /// The unit of a world holding `shape` (see the module documentation).
-    pub fn for_object(shape: &ObjectShape) -> Units {
-        match shape {
-            ObjectShape::Ellipsoid { .. }
-            | ObjectShape::Sphere { .. }
-            | ObjectShape::Mesh { .. } => Units::MILLIMETRES,
-            ObjectShape::Cylinder { .. }
-            | ObjectShape::TwoCurvature { .. }
-            | ObjectShape::Box { .. } => Units::METRES,
-        }
-    }
 
     /// Length units per metre.
     pub fn per_m(self) -> f64 {

@@ -1,15 +1,15 @@
 //! The rapier world built from the [`HandModel`]: a fixed palm, kinematic finger links posed
-//! by the axis drives ([`super::drive`], [`super::chain`]), a dynamic pad body on a spring
-//! joint under each fingertip's colliders, and the object. A pad body is simulated only while
-//! the object is near it ([`PAD_AWAKE_MM`]).
+//! by the axis drives ([`super::drive`], [`super::chain`]), the object, and the fingertip
+//! pads as the simulator's own compliant contact ([`super::pads`]): a fingertip link has no
+//! collider in rapier, its pad's layer pushes the object before each rapier step.
 //!
-//! rapier works in the paper's world frame in f32, in metres or millimetres depending on the
-//! object ([`Units`]); everything leaving this module is converted back to mm, N and f64.
+//! rapier works in the paper's world frame in f32 and millimetres ([`Units::MILLIMETRES`]);
+//! everything leaving this module is in mm, N and f64.
 
-use super::chain::{Kinematics, PAD_CENTRE_MM};
-use super::config::{MotorOptions, PadModel, SimConfig};
+use super::chain::Kinematics;
+use super::config::{MotorOptions, SimConfig};
+use super::contact::pad_contacts;
 pub(crate) use super::contact::{PadCollider, RawContact};
-use super::contact::{TwistFriction, pad_contacts};
 use super::drive::{Drive, DriveParams, Load};
 use super::model::{HandModel, Primitive};
 use super::objects::insert_object;
@@ -18,15 +18,7 @@ use super::servo::Reference;
 pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use rapier3d::parry::bounding_volume::BoundingVolume;
 use rapier3d::prelude::*;
-
-/// How close (mm) the bounding boxes of the object and of a fingertip pad must come for the
-/// pad's spring body to be simulated. Farther away (the parked thumb's pad in every shipped
-/// scenario) the body and its colliders are switched off: a pad that touches nothing has
-/// nothing to solve, and its joint was a third of the solver's pad work. An object cannot
-/// cover this in a step (20 mm in 5 ms is 4 m/s).
-pub(crate) const PAD_AWAKE_MM: f64 = 20.0;
 
 /// Length unit handed to rapier (metres per "typical object size").
 const LENGTH_UNIT_M: f64 = 0.1;
@@ -110,38 +102,6 @@ fn shape_of(p: &Primitive, u: Units) -> Option<(SharedShape, UnitQuaternion<f64>
     })
 }
 
-/// A fingertip hull, extruded along y (every vertex at the least or the greatest y), as a
-/// compound of `n` strips of equal width across y: a contact line across the pad gets a
-/// contact manifold per strip (see [`PadOptions::strips`](super::config::PadOptions)).
-/// `None` if the hull is not such an extrusion or a strip's hull is degenerate.
-fn strip_hull(vertices_mm: &[[f64; 3]], n: usize, u: Units) -> Option<SharedShape> {
-    let (lo, hi) = vertices_mm
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(v[1]), h.max(v[1]))
-        });
-    let at = |v: &[f64; 3], y: f64| (v[1] - y).abs() < 1e-6;
-    if hi - lo < 1e-3 || !vertices_mm.iter().all(|v| at(v, lo) || at(v, hi)) {
-        return None;
-    }
-    let profile: Vec<[f64; 2]> = vertices_mm
-        .iter()
-        .filter(|v| at(v, hi))
-        .map(|v| [v[0], v[2]])
-        .collect();
-    let mut parts = Vec::with_capacity(n);
-    for k in 0..n {
-        let y0 = lo + (hi - lo) * k as f64 / n as f64;
-        let y1 = lo + (hi - lo) * (k + 1) as f64 / n as f64;
-        let pts: Vec<Vector> = profile
-            .iter()
-            .flat_map(|p| [u.point([p[0], y0, p[1]]), u.point([p[0], y1, p[1]])])
-            .collect();
-        parts.push((Pose::IDENTITY, super::hulls::convex_hull(&pts)?));
-    }
-    Some(SharedShape::compound(parts))
-}
-
 /// Where one model link lives in rapier.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LinkBody {
@@ -151,28 +111,18 @@ pub(crate) struct LinkBody {
     pub body_from_link_mm: Isometry3<f64>,
 }
 
-/// The elastomer of a fingertip pad in rapier: a light dynamic body carrying the pad's
-/// colliders on a spring-loaded prismatic joint along the link's +x (the pad's outward
-/// normal on its flat part). Its frame coincides with the link frame when uncompressed.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct PadSpring {
-    pub body: RigidBodyHandle,
-}
-
 /// The rapier side of the simulated hand: a fixed palm, kinematic finger links posed from the
-/// axis drives ([`Drive`]), dynamic pad bodies on spring joints, and the object.
+/// axis drives ([`Drive`]), the object, and the compliant fingertip pads.
 pub(crate) struct World {
     pub pw: PhysicsWorld,
     pub links: Vec<LinkBody>,
+    /// Every tactile pad: a fingertip pad is compliant (no collider, see `compliant`), a
+    /// proximal pad is its link's rapier collider.
     pub pads: Vec<PadCollider>,
-    /// The spring of each entry of `pads` that sits on a fingertip (distal) link.
-    pub pad_springs: Vec<Option<PadSpring>>,
     pub object_body: RigidBodyHandle,
     pub object_collider: ColliderHandle,
-    /// The world's length unit.
+    /// The world's length unit (mm).
     pub units: Units,
-    /// The pads' static twist friction state.
-    pub twist: TwistFriction,
     /// The axis drives and their parameters.
     drives: [Drive; NUM_AXES],
     params: [DriveParams; NUM_AXES],
@@ -180,10 +130,8 @@ pub(crate) struct World {
     substeps: usize,
     /// The fingers' kinematics.
     kin: Kinematics,
-    /// Normal stiffness of a sprung (fingertip) pad, N/m.
-    pad_stiffness_n_per_m: f64,
-    /// The compliant fingertip pads, when the pad model is [`PadModel::Compliant`].
-    pub compliant: Option<CompliantPads>,
+    /// The compliant fingertip pads.
+    pub compliant: CompliantPads,
 }
 
 /// Why the world could not be built.
@@ -198,7 +146,7 @@ pub(crate) enum BuildError {
 impl World {
     pub fn build(model: &HandModel, config: &SimConfig) -> Result<World, BuildError> {
         let mut pw = PhysicsWorld::new();
-        let u = Units::for_object(&config.object.shape);
+        let u = Units::MILLIMETRES;
         let p = &config.physics;
         set_integration_parameters(
             &mut pw.integration_parameters,
@@ -207,8 +155,8 @@ impl World {
             p.allowed_penetration_mm,
             u.per_m(),
         );
-        // Contacts far stiffer than the pads' elastomer: rapier's soft contacts scale with
-        // the constraint's effective mass, which the light pad bodies make small.
+        // The rigid contacts (object against palm and proximal links) far stiffer than the
+        // pads' layer.
         let stiff = SpringCoefficients {
             natural_frequency: CONTACT_HZ,
             damping_ratio: 1.0,
@@ -264,59 +212,13 @@ impl World {
             })
             .collect::<Result<_, _>>()?;
 
-        // The fingertip pads' elastomer: each distal link with a matrix gets a spring-loaded
-        // pad body that carries the link's colliders.
-        let compliant = config.physics.pad_model == PadModel::Compliant;
-        let mut springs: Vec<Option<PadSpring>> = vec![None; model.links.len()];
-        for (li, link) in model.links.iter().enumerate() {
-            if !link.has_fingertip_pad() || compliant {
-                continue;
-            }
-            let lb = links[li];
-            let mass_kg = pad_opts.mass_g / 1000.0;
-            let plate = MassProperties::new(
-                u.point(PAD_CENTRE_MM),
-                mass_kg as f32,
-                Vector::splat(u.inertia(mass_kg * 4e-4)),
-            );
-            let body = pw.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .pose(u.pose(&kin.world_from_link[li]))
-                    .additional_mass_properties(plate)
-                    .gravity_scale(0.0)
-                    .can_sleep(false),
-            );
-            // N/m and N*s/m are kg/s^2 and kg/s: the same numbers in any length unit.
-            let k = pad_opts.stiffness_n_per_mm * 1000.0;
-            // The rail's anchor in the middle of the pad face, where the loads act.
-            let centre =
-                Isometry3::translation(PAD_CENTRE_MM[0], PAD_CENTRE_MM[1], PAD_CENTRE_MM[2]);
-            let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                .local_frame1(u.pose(&(lb.body_from_link_mm * centre)))
-                .local_frame2(u.pose(&centre))
-                .limits(JointAxis::LinX, [-u.length(pad_opts.thickness_mm), 0.0])
-                .contacts_enabled(false)
-                .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-                .motor_position(
-                    JointAxis::LinX,
-                    0.0,
-                    k as f32,
-                    pad_opts.damping_n_s_per_m as f32,
-                )
-                .motor_max_force(JointAxis::LinX, u.si([1e4, 0.0, 0.0]).x)
-                .build();
-            pw.impulse_joints.insert(lb.body, body, joint, true);
-            springs[li] = Some(PadSpring { body });
-        }
-
         // Colliders of the hand: only against the object.
         let hand_groups =
             InteractionGroups::new(HAND_GROUP, OBJECT_GROUP, InteractionTestMode::And);
         let mut pads = Vec::new();
-        let mut pad_springs = Vec::new();
         let mut compliant_pads = Vec::new();
         for (li, link) in model.links.iter().enumerate() {
-            if compliant && link.has_fingertip_pad() {
+            if link.has_fingertip_pad() {
                 // The pad is the simulator's own contact: no collider in rapier.
                 if let Some(matrix) = link.matrix {
                     compliant_pads.push((pads.len(), li, matrix));
@@ -325,37 +227,14 @@ impl World {
                         matrix,
                         link: li,
                     });
-                    pad_springs.push(None);
                 }
                 continue;
             }
-            let mut lb = links[li];
-            if let Some(sp) = springs[li] {
-                lb = LinkBody {
-                    body: sp.body,
-                    body_from_link_mm: Isometry3::identity(),
-                };
-            }
+            let lb = links[li];
             for s in &link.collisions {
-                // The fingertip pads' colliders in strips (they ride on the pad springs).
-                let sliced = match &s.primitive {
-                    Primitive::ConvexMesh { vertices_mm, .. }
-                        if springs[li].is_some() && pad_opts.strips > 1 =>
-                    {
-                        strip_hull(vertices_mm, pad_opts.strips, u)
-                            .map(|sh| (sh, UnitQuaternion::identity()))
-                    }
-                    _ => None,
-                };
-                let (shape, fix) =
-                    sliced
-                        .or_else(|| shape_of(&s.primitive, u))
-                        .ok_or_else(|| {
-                            BuildError::DegenerateShape(format!(
-                                "collision shape of `{}`",
-                                link.name
-                            ))
-                        })?;
+                let (shape, fix) = shape_of(&s.primitive, u).ok_or_else(|| {
+                    BuildError::DegenerateShape(format!("collision shape of `{}`", link.name))
+                })?;
                 let mut pose = lb.body_from_link_mm * s.link_from_shape_mm;
                 pose.rotation *= fix;
                 let c = ColliderBuilder::new(shape)
@@ -370,7 +249,6 @@ impl World {
                         matrix,
                         link: li,
                     });
-                    pad_springs.push(springs[li]);
                 }
             }
         }
@@ -394,31 +272,23 @@ impl World {
             .find(|(_, c)| c.parent() == Some(object_body))
             .map(|(h, _)| h)
             .ok_or_else(|| BuildError::DegenerateShape("object".to_owned()))?;
+        let layer = Layer::calibrated(
+            pad_opts.stiffness_n_per_mm,
+            pad_opts.dissipation_s_per_m,
+            pad_opts.thickness_mm,
+        );
         Ok(World {
             pw,
             links,
             pads,
-            pad_springs,
             object_body,
             object_collider,
             units: u,
-            twist: TwistFriction::new(u.per_m()),
             drives,
             params,
             substeps: config.physics.substeps.max(1),
             kin,
-            pad_stiffness_n_per_m: pad_opts.stiffness_n_per_mm * 1000.0,
-            compliant: compliant.then(|| {
-                CompliantPads::new(
-                    Layer::calibrated(
-                        pad_opts.stiffness_n_per_mm,
-                        pad_opts.dissipation_s_per_m,
-                        pad_opts.thickness_mm,
-                    ),
-                    &compliant_pads,
-                    pad_opts.samples_per_cell,
-                )
-            }),
+            compliant: CompliantPads::new(layer, &compliant_pads, pad_opts.samples_per_cell),
         })
     }
 
@@ -440,26 +310,17 @@ impl World {
         let load = self
             .kin
             .axis_loads_nm(model, &self.pads, contacts, gravity_m_s2, self.units);
-        let springs = &self.pad_springs;
-        let mut stiffness = self.kin.axis_contact_stiffness(
-            &self.pads,
-            contacts,
-            self.pad_stiffness_n_per_m,
-            |pad| springs.get(pad).is_some_and(Option::is_some),
-            self.units,
-        );
-        if let Some(cp) = &self.compliant {
-            // Each compliant patch with the stiffness of its loaded samples.
-            for p in &cp.patches {
-                let s = self.kin.axis_contact_stiffness(
-                    &self.pads,
-                    contacts,
-                    p.stiffness_n_per_mm * 1000.0,
-                    |pad| pad == p.pad,
-                    self.units,
-                );
-                stiffness.iter_mut().zip(s).for_each(|(a, b)| *a += b);
-            }
+        // Each compliant patch with the stiffness of its loaded samples; rigid pads add none.
+        let mut stiffness = [0.0; NUM_AXES];
+        for p in &self.compliant.patches {
+            let s = self.kin.axis_contact_stiffness(
+                &self.pads,
+                contacts,
+                p.stiffness_n_per_mm * 1000.0,
+                |pad| pad == p.pad,
+                self.units,
+            );
+            stiffness.iter_mut().zip(s).for_each(|(a, b)| *a += b);
         }
         let h = f64::from(self.pw.integration_parameters.dt) / self.substeps as f64;
         for a in 0..NUM_AXES {
@@ -478,57 +339,6 @@ impl World {
                 b.set_next_kinematic_position(self.units.pose(&self.kin.world_from_link[j.child]));
             }
         }
-        self.gate_pad_springs();
-    }
-
-    /// Switch each fingertip pad's spring body on when the object's bounding box comes within
-    /// [`PAD_AWAKE_MM`] of the pad's colliders, placed at rest on its link, and off when it
-    /// is farther.
-    fn gate_pad_springs(&mut self) {
-        let Some(object) = self.pw.colliders.get(self.object_collider) else {
-            return;
-        };
-        let reach = object
-            .compute_aabb()
-            .loosened(self.units.length(PAD_AWAKE_MM));
-        for (pad, spring) in self.pads.iter().zip(&self.pad_springs) {
-            let (Some(spring), Some(link)) =
-                (spring, self.pw.bodies.get(self.links[pad.link].body))
-            else {
-                continue;
-            };
-            // At rest the pad body sits where its link is; its colliders are placed from there.
-            let rest = *link.next_position();
-            let near = self.pw.bodies.get(spring.body).is_some_and(|b| {
-                b.colliders().iter().any(|&h| {
-                    self.pw.colliders.get(h).is_some_and(|c| {
-                        let at = rest * c.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
-                        c.shape().compute_aabb(&at).intersects(&reach)
-                    })
-                })
-            });
-            let Some(body) = self.pw.bodies.get_mut(spring.body) else {
-                continue;
-            };
-            if near && !body.is_enabled() {
-                body.set_position(rest, true);
-                body.set_linvel(Vector::ZERO, true);
-                body.set_angvel(Vector::ZERO, true);
-                body.set_enabled(true);
-            } else if !near && body.is_enabled() {
-                body.set_enabled(false);
-            }
-        }
-    }
-
-    /// The spring body of pad `pad`, if it has one and it is simulated now.
-    fn pad_spring_on(&self, pad: usize) -> Option<RigidBodyHandle> {
-        let sp = self.pad_springs.get(pad).copied().flatten()?;
-        self.pw
-            .bodies
-            .get(sp.body)
-            .is_some_and(|b| b.is_enabled())
-            .then_some(sp.body)
     }
 
     /// The compliant pads' step (before rapier's): their impulse on the object from the
@@ -539,9 +349,7 @@ impl World {
         mu: f64,
         out: &mut Vec<RawContact>,
     ) {
-        let Some(cp) = self.compliant.as_mut() else {
-            return;
-        };
+        let cp = &mut self.compliant;
         let units = self.units;
         let poses: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>> = self
             .links
@@ -567,34 +375,15 @@ impl World {
         out.extend(cp.patches.iter().filter_map(|p| p.as_contact(units)));
     }
 
-    /// Compression of pad `pad` (an index into `pads`), mm: 0 for a rigid pad.
+    /// Indentation of pad `pad` (an index into `pads`): its deepest sample, mm (0 for a rigid
+    /// pad).
     pub fn pad_compression_mm(&self, pad: usize) -> f64 {
-        if let Some(p) = self.compliant.as_ref().and_then(|c| c.patch_of(pad)) {
-            return p.depth_mm;
-        }
-        let (Some(sp), Some(pc)) = (self.pad_spring_on(pad), self.pads.get(pad)) else {
-            return 0.0;
-        };
-        let (Some(link), Some(body)) = (self.link_pose_mm(pc.link), self.pw.bodies.get(sp)) else {
-            return 0.0;
-        };
-        // Measured at the middle of the pad face (the rail's anchor).
-        let centre = nalgebra::Point3::from(PAD_CENTRE_MM);
-        let pad = self.units.iso_mm(body.position()) * centre;
-        -(link.inverse_transform_point(&pad) - centre).x
+        self.compliant.patch_of(pad).map_or(0.0, |p| p.depth_mm)
     }
 
-    /// Pose of the frame of pad `pad` in the world (mm): its link's frame, moved with the
-    /// elastomer's compression for a fingertip pad.
+    /// Pose of the frame of pad `pad` in the world (mm): its link's frame.
     pub fn pad_pose_mm(&self, pad: usize) -> Option<Isometry3<f64>> {
-        match self.pad_spring_on(pad) {
-            Some(sp) => self
-                .pw
-                .bodies
-                .get(sp)
-                .map(|b| self.units.iso_mm(b.position())),
-            None => self.link_pose_mm(self.pads.get(pad)?.link),
-        }
+        self.link_pose_mm(self.pads.get(pad)?.link)
     }
 
     /// Solver contacts of every pad with the object from the last step; see
@@ -610,121 +399,10 @@ impl World {
         );
     }
 
-    /// Soft-finger twist friction on the object; see [`TwistFriction`].
-    pub fn apply_twist_friction(&mut self, contacts: &[RawContact], mu: f64, radius_mm: f64) {
-        self.twist.apply(
-            &mut self.pw,
-            self.object_body,
-            self.pads.len(),
-            contacts,
-            mu,
-            radius_mm,
-        );
-    }
-
     /// Pose of a model link in the world frame (mm).
     pub fn link_pose_mm(&self, link: usize) -> Option<Isometry3<f64>> {
         let lb = self.links.get(link)?;
         let body = self.pw.bodies.get(lb.body)?;
         Some(self.units.iso_mm(body.position()) * lb.body_from_link_mm)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::sim::geometry::fingertip_mesh;
-
-    #[test]
-    fn fingertip_strips_tile_the_hull_across_its_width() {
-        let u = Units::MILLIMETRES;
-        let v = fingertip_mesh().vertices_mm;
-        let pts: Vec<Vector> = v.iter().map(|p| u.point(*p)).collect();
-        let whole = SharedShape::convex_hull(&pts).unwrap_or_else(|| unreachable!());
-        let strips = strip_hull(&v, 3, u).unwrap_or_else(|| panic!("the fingertip is extruded"));
-        let parts = strips
-            .as_compound()
-            .unwrap_or_else(|| panic!("a compound"))
-            .shapes();
-        assert_eq!(parts.len(), 3);
-        let volume = |s: &SharedShape| s.mass_properties(1.0).mass();
-        let sum: f32 = parts.iter().map(|(_, s)| volume(s)).sum();
-        assert!(
-            (sum / volume(&whole) - 1.0).abs() < 1e-4,
-            "{sum} vs {}",
-            volume(&whole)
-        );
-        let w = whole.compute_local_aabb();
-        let width = w.maxs.y - w.mins.y;
-        for (k, (pose, s)) in parts.iter().enumerate() {
-            assert_eq!(*pose, Pose::IDENTITY);
-            let a = s.compute_local_aabb();
-            // The profile's full extent, a third of the width each, side by side.
-            assert!((a.mins.x - w.mins.x).abs() < 1e-4 && (a.maxs.x - w.maxs.x).abs() < 1e-4);
-            assert!((a.mins.z - w.mins.z).abs() < 1e-4 && (a.maxs.z - w.maxs.z).abs() < 1e-4);
-            let y0 = w.mins.y + width * k as f32 / 3.0;
-            assert!(
-                (a.mins.y - y0).abs() < 1e-4,
-                "strip {k} starts at {}",
-                a.mins.y
-            );
-            assert!((a.maxs.y - a.mins.y - width / 3.0).abs() < 1e-4);
-        }
-    }
-
-    /// Put the object at one fingertip pad after the other: only that pad's spring body (the
-    /// pads are 50 mm and more apart) is simulated; a pad that is off reads no compression and
-    /// sits on its link.
-    #[test]
-    fn only_the_pads_near_the_object_are_simulated() {
-        let model = HandModel::sdh2().unwrap_or_else(|e| panic!("{e}"));
-        let config = SimConfig::default();
-        let mut w = World::build(&model, &config).unwrap_or_else(|e| panic!("{e:?}"));
-        let refs = config
-            .initial_joints_deg
-            .map(|q| Reference::at(q.to_radians()));
-        let sprung: Vec<usize> = (0..w.pads.len())
-            .filter(|&i| w.pad_springs[i].is_some())
-            .collect();
-        assert_eq!(sprung.len(), 3, "f1, f2 and the thumb: {sprung:?}");
-        for &near in &sprung {
-            let at = w
-                .link_pose_mm(w.pads[near].link)
-                .unwrap_or_else(|| panic!("pad {near} pose"));
-            // 30 mm in front of the pad face's middle: the default 30 mm cylinder's surface is
-            // 15 mm from the face, inside the 20 mm reach.
-            let face = at * nalgebra::Point3::new(PAD_CENTRE_MM[0] + 30.0, 0.0, PAD_CENTRE_MM[2]);
-            if let Some(b) = w.pw.bodies.get_mut(w.object_body) {
-                b.set_translation(w.units.point(face.coords.into()), true);
-            }
-            // A step moves the object's collider there (the gate reads colliders).
-            w.pw.step();
-            w.drive(&model, &refs, &[], config.gravity_m_s2);
-            for &i in &sprung {
-                assert_eq!(
-                    w.pad_spring_on(i).is_some(),
-                    i == near,
-                    "pad {i}, object at {near}"
-                );
-                if i != near {
-                    assert_eq!(w.pad_compression_mm(i), 0.0);
-                    let link = w.link_pose_mm(w.pads[i].link);
-                    assert_eq!(w.pad_pose_mm(i), link, "pad {i} sits on its link");
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn only_an_extruded_hull_is_cut_into_strips() {
-        let tetrahedron = [
-            [0.0, 0.0, 0.0],
-            [10.0, 0.0, 0.0],
-            [0.0, 10.0, 0.0],
-            [0.0, 5.0, 10.0],
-        ];
-        assert!(strip_hull(&tetrahedron, 3, Units::MILLIMETRES).is_none());
-        let flat = [[0.0, 1.0, 0.0], [10.0, 1.0, 0.0], [0.0, 1.0, 10.0]];
-        assert!(strip_hull(&flat, 3, Units::MILLIMETRES).is_none());
     }
 }

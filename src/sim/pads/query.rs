@@ -35,7 +35,7 @@ pub(crate) enum ObjectQuery {
     /// An ellipsoid of these semi-axes, mm.
     Ellipsoid(Vector3<f64>),
     /// A closed convex triangle mesh, mm.
-    Hull(TriMesh),
+    Hull(Box<TriMesh>),
     /// parry's queries on the collider's shape in the world's unit.
     Generic(SharedShape, Units),
 }
@@ -93,7 +93,7 @@ impl ObjectQuery {
             .as_convex_polyhedron()
             .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull));
         match hull.and_then(|p| hull_mesh(p, u)) {
-            Some(m) => ObjectQuery::Hull(m),
+            Some(m) => ObjectQuery::Hull(Box::new(m)),
             None => ObjectQuery::Generic(shape.clone(), u),
         }
     }

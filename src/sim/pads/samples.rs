@@ -1,12 +1,54 @@
 //! Where the pad's layer is sampled: on the DSACON32m cells of a fingertip matrix, `n x n`
-//! points per cell (each the centre of an equal share of the cell's area). The layer is the
-//! sensing area: every sample is read by its cell (the masked cells of the distal matrix
-//! carry no rubber), so a sample's pressure times its area is its force, a cell's image value
-//! is the sum of its samples' forces (the pressure integrated over the cell), and the force
-//! the pad applies is the force its image reads.
+//! points per cell (each the centre of an equal share of the cell's area), and on
+//! [`BORDER_ROWS`] rows beyond the sensing area at either end and on the masked cells, where
+//! the rubber goes on but no cell reads it (an object pressing there meets the pad, as on the
+//! real fingertip, and is not seen). A sample's pressure times its area is its force; a
+//! cell's image value is the sum of its samples' forces: the pressure integrated over the
+//! cell, so the force the sensing area applies is the force its image reads.
 
-use super::super::skin::surface_link_mm;
+use crate::hand::PadPart;
+use crate::kinematics::{
+    ARC_CENTER_X3, ARC_CENTER_Y3, ARC_RADIUS_MM, CGX_MAX_MM, FLAT_LENGTH_MM, FLAT_START_X3, FLAT_Y3,
+};
+use crate::sim::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
 use crate::tactile::{CELLS_X, MatrixLayout, TEXEL_MM};
+
+/// Point of the pad surface at pad coordinates and the surface's outward unit normal there
+/// (+x on the proximal pad and the fingertip's flat, radial on its arc); link frame. `None`
+/// past the fingertip's tip.
+pub(crate) fn surface_link_mm(
+    part: PadPart,
+    cgx_mm: f64,
+    cgy_mm: f64,
+) -> Option<([f64; 3], [f64; 3])> {
+    let flat_normal = [1.0, 0.0, 0.0];
+    match part {
+        PadPart::Proximal => Some((
+            [PROXIMAL_PAD_X_MM, cgy_mm, PROXIMAL_PAD_START_Z_MM + cgx_mm],
+            flat_normal,
+        )),
+        PadPart::Distal => {
+            if cgx_mm < FLAT_LENGTH_MM {
+                Some(([FLAT_Y3, cgy_mm, FLAT_START_X3 + cgx_mm], flat_normal))
+            } else if cgx_mm <= CGX_MAX_MM {
+                let (sin, cos) = ((cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM).sin_cos();
+                Some((
+                    [
+                        ARC_CENTER_Y3 + ARC_RADIUS_MM * cos,
+                        cgy_mm,
+                        ARC_CENTER_X3 + ARC_RADIUS_MM * sin,
+                    ],
+                    [cos, 0.0, sin],
+                ))
+            } else {
+                None
+            }
+        }
+    }
+}
+
+/// Rows of rubber beyond the first and last sensing rows.
+pub(crate) const BORDER_ROWS: isize = 2;
 
 /// One sample of a pad's layer, in its link's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,25 +59,24 @@ pub(crate) struct PadSample {
     pub normal_link: [f64; 3],
     /// Area of rubber the sample stands for, mm^2.
     pub area_mm2: f64,
-    /// The frame index of the cell that reads it.
-    pub cell: usize,
+    /// The frame index of the cell that reads it (`None` off the sensing area or on a masked
+    /// cell).
+    pub cell: Option<usize>,
 }
 
 /// The samples of matrix `m`, `per_cell` x `per_cell` to a cell.
 pub(crate) fn pad_samples(m: &MatrixLayout, per_cell: usize) -> Vec<PadSample> {
     let n = per_cell.max(1);
     let step = TEXEL_MM / n as f64;
-    let rows = m.cells_y;
+    let rows = m.cells_y as isize;
     let mut out = Vec::new();
-    for row in 0..rows {
+    for row in -BORDER_ROWS..rows + BORDER_ROWS {
         // Row `row` spans cgx from (rows - row - 1) T to (rows - row) T.
         let cgx0 = (rows - row - 1) as f64 * TEXEL_MM;
         for col in 0..CELLS_X {
             let cgy0 = col as f64 * TEXEL_MM - 0.5 * CELLS_X as f64 * TEXEL_MM;
-            if !m.is_active(row, col) {
-                continue;
-            }
-            let cell = m.offset + row * CELLS_X + col;
+            let cell = (row >= 0 && row < rows && m.is_active(row as usize, col))
+                .then(|| m.offset + row as usize * CELLS_X + col);
             for i in 0..n {
                 for j in 0..n {
                     let cgx = cgx0 + (i as f64 + 0.5) * step;
@@ -69,7 +110,7 @@ mod tests {
             for row in 0..m.cells_y {
                 for col in 0..CELLS_X {
                     let cell = m.offset + row * CELLS_X + col;
-                    let mine: Vec<_> = s.iter().filter(|p| p.cell == cell).collect();
+                    let mine: Vec<_> = s.iter().filter(|p| p.cell == Some(cell)).collect();
                     if !m.is_active(row, col) {
                         assert!(mine.is_empty());
                         continue;
@@ -92,15 +133,12 @@ mod tests {
                     );
                 }
             }
-            // Every sample is on an active cell of this matrix.
-            let active = (0..m.cells_y)
-                .flat_map(|r| (0..CELLS_X).map(move |c| (r, c)))
-                .filter(|&(r, c)| m.is_active(r, c))
-                .count();
-            assert_eq!(s.len(), active * n * n);
+            // The border rows are rubber no cell reads; every read sample is this matrix's.
+            assert!(s.iter().filter(|p| p.cell.is_none()).count() >= 2 * CELLS_X * n * n);
             assert!(
                 s.iter()
-                    .all(|p| p.cell >= m.offset && p.cell < m.offset + m.cells())
+                    .filter_map(|p| p.cell)
+                    .all(|c| c >= m.offset && c < m.offset + m.cells())
             );
         }
     }
