@@ -16,6 +16,7 @@ pub mod hand;
 pub mod hw;
 pub mod kinematics;
 pub mod mesh;
+pub mod model;
 pub mod plot;
 pub mod record;
 pub mod runner;

@@ -7,9 +7,8 @@ use sdh2_testbed::backend::{GroundTruthContact, ObjectState};
 use sdh2_testbed::controller::StepRecord;
 use sdh2_testbed::hand::{Axis, Finger, JointVector, PadPart};
 use sdh2_testbed::kinematics;
-use sdh2_testbed::record::{
-    HandModel, ObjectVisual, Recorder, RerunArgs, SceneSetup, TickSample, WORLD_FROM_PALM_M,
-};
+use sdh2_testbed::model::HandModel;
+use sdh2_testbed::record::{ObjectVisual, Recorder, RerunArgs, SceneSetup, TickSample};
 use sdh2_testbed::tactile::{
     CELLS_PER_FRAME, CELLS_X, ContactExtraction, MatrixLayout, TactileFrame, extract_contact,
 };
@@ -233,10 +232,10 @@ fn urdf_kinematics_matches_the_planar_model() {
             let (prox, dist) = (f64::to_radians(prox_deg), f64::to_radians(dist_deg));
             q.set(p_axis, prox);
             q.set(d_axis, dist);
-            let poses = model.world_from_links(&q);
+            let poses = model.world_from_links_mm(&q);
             let link = format!("{}_distal_link", finger.name());
             let pose = poses[model.link(&link).unwrap()];
-            let origin_mm = pose.translation.vector * 1000.0;
+            let origin_mm = pose.translation.vector;
             let c = kinematics::fk(finger, prox, dist, 10.0).unwrap();
             let expected = [c.distal_joint.x, 0.0, c.distal_joint.y];
             for (got, want) in origin_mm.iter().zip(expected) {
@@ -256,29 +255,18 @@ fn urdf_kinematics_matches_the_planar_model() {
     }
     assert_eq!(poses_checked, 8);
     // The palm-to-world transform puts f1's proximal axis at the world origin (the paper's
-    // frame), whatever the proximal angle, and the recorder places the palm where the
-    // simulator does.
+    // frame), whatever the proximal angle.
     for prox_deg in [-40.0, 0.0, 55.0] {
         let mut q = JointVector::ZERO;
         q.set(Axis::Base, 90f64.to_radians());
         q.set(Axis::F1Proximal, f64::to_radians(prox_deg));
-        let poses = model.world_from_links(&q);
+        let poses = model.world_from_links_mm(&q);
         let origin_mm = poses[model.link("f1_proximal_link").unwrap()]
             .translation
-            .vector
-            * 1000.0;
+            .vector;
         assert!(
             origin_mm.norm() < 1e-6,
             "f1's proximal axis at {origin_mm:?} mm for {prox_deg} deg"
-        );
-    }
-    for (m, mm) in WORLD_FROM_PALM_M
-        .iter()
-        .zip(sdh2_testbed::sim::WORLD_FROM_PALM_MM)
-    {
-        assert!(
-            (m * 1000.0 - mm).abs() < 1e-9,
-            "{WORLD_FROM_PALM_M:?} m vs {mm} mm"
         );
     }
 }

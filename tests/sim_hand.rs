@@ -6,7 +6,8 @@
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::{Finger, JointLimits, JointVector};
 use sdh2_testbed::kinematics::{CGX_MAX_MM, Vec2, fk};
-use sdh2_testbed::sim::{HandModel, ObjectShape, SimConfig, SimHand, axis_joint_name};
+use sdh2_testbed::model::{HandModel, axis_joint_name};
+use sdh2_testbed::sim::{ObjectShape, SimConfig, SimHand};
 use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, TEXEL_MM, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {

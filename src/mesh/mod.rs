@@ -1,12 +1,13 @@
 //! Triangle-mesh files: binary and ASCII STL (our own reader) and OBJ (tobj), welded into one
 //! indexed mesh, and the closed-surface check that a volume needs.
 //!
-//! The hand's visuals (`record`) and a user's object (`sim`, `shape.kind = "mesh"`) read their
-//! files here; nothing else in the crate parses a mesh file.
+//! The hand model's meshes (`model`), a user's object (`sim`, `shape.kind = "mesh"`) and the
+//! generated fingertip asset (`sim::geometry`, written) go through here; nothing else in the
+//! crate reads or writes a mesh file.
 
 mod stl;
 
-pub use stl::{StlError, parse_stl, read_stl};
+pub use stl::{StlError, parse_stl, read_stl, write_binary_stl};
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

@@ -1,4 +1,5 @@
-//! A small STL reader (binary and ASCII): the hand's mesh visuals and users' object meshes.
+//! The crate's STL reader (binary and ASCII: the hand model's meshes, users' object meshes) and
+//! its binary STL writer (the generated fingertip asset).
 
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -81,6 +82,42 @@ pub fn parse_stl(bytes: &[u8], path: &Path) -> Result<Vec<[[f32; 3]; 3]>, StlErr
         });
     }
     Ok(triangles)
+}
+
+/// Binary STL of `triangles`: `title` (cut to the 80-byte header), then per triangle the unit
+/// normal of its corners as given and the corners divided by `units_per_file_unit` (1000 to
+/// write mm as the metres a URDF expects), both as f32.
+pub fn write_binary_stl(
+    title: &str,
+    triangles: &[[[f64; 3]; 3]],
+    units_per_file_unit: f64,
+) -> Vec<u8> {
+    let mut out = Vec::with_capacity(BINARY_HEADER_BYTES + BINARY_TRIANGLE_BYTES * triangles.len());
+    let mut header = [0u8; 80];
+    let title = &title.as_bytes()[..title.len().min(header.len())];
+    header[..title.len()].copy_from_slice(title);
+    out.extend_from_slice(&header);
+    out.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for p in triangles {
+        let e1 = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
+        let e2 = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
+        let c = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt().max(1e-300);
+        for v in c {
+            out.extend_from_slice(&((v / len) as f32).to_le_bytes());
+        }
+        for v in p {
+            for x in v {
+                out.extend_from_slice(&((x / units_per_file_unit) as f32).to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&0u16.to_le_bytes());
+    }
+    out
 }
 
 /// The triangle count when `bytes` is exactly a binary STL of that many triangles.
@@ -172,6 +209,20 @@ mod tests {
         let bytes = binary(&[TRI, TRI]);
         let tris = parse_stl(&bytes, Path::new("t.stl")).unwrap();
         assert_eq!(tris, vec![TRI, TRI]);
+    }
+
+    #[test]
+    fn written_stl_reads_back_scaled_with_unit_normals() {
+        let tri_mm = [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [0.0, 1000.0, 500.0]];
+        let bytes = write_binary_stl("t", &[tri_mm], 1000.0);
+        assert_eq!(bytes.len(), 84 + 50);
+        assert_eq!(&bytes[..1], b"t");
+        assert_eq!(parse_stl(&bytes, Path::new("t.stl")).unwrap(), vec![TRI]);
+        let normal: Vec<f32> = (0..3)
+            .map(|k| f32::from_le_bytes(bytes[84 + 4 * k..88 + 4 * k].try_into().unwrap()))
+            .collect();
+        let len: f32 = normal.iter().map(|c| c * c).sum::<f32>().sqrt();
+        assert!((len - 1.0).abs() < 1e-6 && normal[2] > 0.0, "{normal:?}");
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! Errors of the recorder.
 
-use super::hand_model::ModelError;
+use crate::model::ModelError;
 use std::path::PathBuf;
 use thiserror::Error;
 

@@ -1,11 +1,10 @@
-//! rerun recordings of a run: the hand from its URDF, the object, contacts with friction
+//! rerun recordings of a run: the hand from [`crate::model`], the object, contacts with friction
 //! cones, fingertip tactile images, step and physics time series, and the viewer layout.
 
 mod args;
 mod blueprint;
 mod draw;
 mod error;
-mod hand_model;
 pub mod mcap;
 mod paths;
 mod recorder;
@@ -13,7 +12,6 @@ mod scene;
 mod setup;
 mod tick;
 
-pub use crate::mesh::{StlError, parse_stl, read_stl};
 pub use args::{DEFAULT_CONNECT_URL, RerunArgs, RerunSink};
 pub use blueprint::blueprint;
 pub use draw::{
@@ -21,7 +19,6 @@ pub use draw::{
     tactile_rgba,
 };
 pub use error::RecordError;
-pub use hand_model::{HandModel, LinkVisual, ModelError, VisualShape, WORLD_FROM_PALM_M};
 pub use recorder::{
     APPLICATION_ID, DEFAULT_TICK_INTERVAL_S, Recorder, SIM_TIME_TIMELINE, STEP_TIMELINE,
     recording_id,

@@ -3,9 +3,9 @@
 use super::args::{RerunArgs, RerunSink};
 use super::blueprint::blueprint;
 use super::error::RecordError;
-use super::hand_model::HandModel;
 use super::paths;
 use crate::controller::StepRecord;
+use crate::model::HandModel;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::time::Duration;
 

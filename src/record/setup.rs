@@ -2,14 +2,16 @@
 
 use super::draw::{flat_mesh, rotation_z_to};
 use super::error::RecordError;
-use super::hand_model::{HandModel, VisualShape, WORLD_FROM_PALM_M};
 use super::paths;
 use super::recorder::Recorder;
 use super::scene::{ObjectVisual, SceneSetup};
+use crate::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
 use nalgebra::Isometry3;
 
 /// Metres per millimetre.
 pub(super) const M_PER_MM: f64 = 1e-3;
+/// Millimetres per metre.
+const MM_PER_M: f64 = 1000.0;
 /// Length of the gravity arrow, m.
 const GRAVITY_ARROW_M: f64 = 0.05;
 /// Colour of visuals without a URDF material.
@@ -27,6 +29,13 @@ pub(super) fn transform(iso: &Isometry3<f64>) -> rerun::Transform3D {
         [t.x as f32, t.y as f32, t.z as f32],
         rerun::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32]),
     )
+}
+
+/// A pose in mm as a rerun transform (translation in metres).
+pub(super) fn transform_mm(iso: &Isometry3<f64>) -> rerun::Transform3D {
+    let mut m = *iso;
+    m.translation.vector /= MM_PER_M;
+    transform(&m)
 }
 
 fn color([r, g, b, a]: [u8; 4]) -> rerun::Color {
@@ -75,7 +84,9 @@ impl Recorder {
         let hand = HandModel::load(&setup.urdf_path)?;
         self.log_static(
             paths::HAND,
-            &rerun::Transform3D::from_translation(WORLD_FROM_PALM_M.map(|c| c as f32)),
+            &rerun::Transform3D::from_translation(
+                WORLD_FROM_PALM_MM.map(|c| (c / MM_PER_M) as f32),
+            ),
         )?;
         self.log_hand_visuals(&hand)?;
         self.hand = Some(hand);
@@ -104,51 +115,63 @@ impl Recorder {
     }
 
     fn log_hand_visuals(&self, hand: &HandModel) -> Result<(), RecordError> {
-        let mut per_link = vec![0usize; hand.link_names().len()];
-        for v in hand.visuals() {
-            let link_name = &hand.link_names()[v.link];
-            let entity = paths::link_visual(link_name, per_link[v.link]);
-            per_link[v.link] += 1;
-            self.log_static(&entity, &transform(&v.link_from_visual))?;
-            let c = color(v.rgba.unwrap_or(DEFAULT_LINK_RGBA));
-            match &v.shape {
-                VisualShape::Box { half_sizes_m } => self.log_static(
-                    &entity,
-                    &rerun::Boxes3D::from_half_sizes([*half_sizes_m])
-                        .with_colors([c])
-                        .with_fill_mode(rerun::FillMode::Solid),
-                )?,
-                VisualShape::Cylinder { radius_m, length_m } => self.log_static(
-                    &entity,
-                    &rerun::Cylinders3D::from_lengths_and_radii([*length_m], [*radius_m])
-                        .with_colors([c])
-                        .with_fill_mode(rerun::FillMode::Solid),
-                )?,
-                VisualShape::Capsule { radius_m, length_m } => self.log_static(
-                    &entity,
-                    // rerun's capsule starts at the origin; the URDF's is centred.
-                    &rerun::Capsules3D::from_lengths_and_radii([*length_m], [*radius_m])
-                        .with_translations([[0.0, 0.0, -0.5 * length_m]])
-                        .with_colors([c]),
-                )?,
-                VisualShape::Sphere { radius_m } => self.log_static(
-                    &entity,
-                    &rerun::Ellipsoids3D::from_radii([*radius_m])
-                        .with_colors([c])
-                        .with_fill_mode(rerun::FillMode::Solid),
-                )?,
-                VisualShape::Mesh { triangles_m, .. } => {
-                    let (positions, normals) = flat_mesh(triangles_m);
-                    self.log_static(
+        let m = |mm: f64| (mm / MM_PER_M) as f32;
+        for link in &hand.links {
+            for (k, v) in link.visuals.iter().enumerate() {
+                let entity = paths::link_visual(&link.name, k);
+                self.log_static(&entity, &transform_mm(&v.shape.link_from_shape_mm))?;
+                let c = color(v.rgba.unwrap_or(DEFAULT_LINK_RGBA));
+                match &v.shape.primitive {
+                    Primitive::Box { half_extents_mm } => self.log_static(
                         &entity,
-                        &rerun::Mesh3D::new(positions)
-                            .with_vertex_normals(normals)
-                            .with_albedo_factor(c.0),
-                    )?
+                        &rerun::Boxes3D::from_half_sizes([half_extents_mm.map(m)])
+                            .with_colors([c])
+                            .with_fill_mode(rerun::FillMode::Solid),
+                    )?,
+                    Primitive::Cylinder {
+                        radius_mm,
+                        length_mm,
+                    } => self.log_static(
+                        &entity,
+                        &rerun::Cylinders3D::from_lengths_and_radii(
+                            [m(*length_mm)],
+                            [m(*radius_mm)],
+                        )
+                        .with_colors([c])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                    )?,
+                    Primitive::Sphere { radius_mm } => self.log_static(
+                        &entity,
+                        &rerun::Ellipsoids3D::from_radii([m(*radius_mm)])
+                            .with_colors([c])
+                            .with_fill_mode(rerun::FillMode::Solid),
+                    )?,
+                    Primitive::ConvexMesh { vertices_mm, .. } => {
+                        let triangles: Vec<[[f32; 3]; 3]> = vertices_mm
+                            .chunks_exact(3)
+                            .map(|t| [t[0].map(m), t[1].map(m), t[2].map(m)])
+                            .collect();
+                        self.log_mesh(&entity, &triangles, c)?
+                    }
                 }
             }
         }
         Ok(())
+    }
+
+    fn log_mesh(
+        &self,
+        entity: &str,
+        triangles_m: &[[[f32; 3]; 3]],
+        c: rerun::Color,
+    ) -> Result<(), RecordError> {
+        let (positions, normals) = flat_mesh(triangles_m);
+        self.log_static(
+            entity,
+            &rerun::Mesh3D::new(positions)
+                .with_vertex_normals(normals)
+                .with_albedo_factor(c.0),
+        )
     }
 
     fn log_object_visual(&self, object: &ObjectVisual) -> Result<(), RecordError> {

@@ -5,7 +5,7 @@ use super::error::RecordError;
 use super::paths;
 use super::recorder::{Recorder, SIM_TIME_TIMELINE};
 use super::scene::TickSample;
-use super::setup::{M_PER_MM, transform};
+use super::setup::{M_PER_MM, transform_mm};
 use crate::backend::ObjectState;
 use crate::hand::{Axis, Finger, PadPart};
 use crate::kinematics;
@@ -89,9 +89,9 @@ impl Recorder {
         if !tick.joints.is_finite() {
             return Ok(());
         }
-        let poses = hand.root_from_links(&tick.joints);
-        for (name, pose) in hand.link_names().iter().zip(&poses) {
-            self.log(&paths::link(name), &transform(pose))?;
+        let poses = hand.palm_from_links_mm(&tick.joints);
+        for (link, pose) in hand.links.iter().zip(&poses) {
+            self.log(&paths::link(&link.name), &transform_mm(pose))?;
         }
         Ok(())
     }

@@ -1,13 +1,14 @@
-//! The fingers as kinematic chains for the axis drives: forward kinematics of every link from
-//! the axis angles (mimic joints included), each axis's inertia, and the load the contacts
-//! and the links' weight put on each axis. Pure math over the [`HandModel`], mm and f64.
+//! The fingers as kinematic chains for the axis drives: the link poses at the axis angles (the
+//! model's forward kinematics, mimic joints included), each axis's inertia, and the load the
+//! contacts and the links' weight put on each axis. Pure math over the [`HandModel`], mm and
+//! f64.
 
 use super::contact::{PadCollider, RawContact};
 use super::drive::Drive;
-use super::model::{HandModel, WORLD_FROM_PALM_MM};
 use super::world::{BuildError, Units};
 use crate::hand::NUM_AXES;
-use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use crate::model::{HandModel, world_from_palm_mm};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
 /// A rapier (f32) vector as f64, same unit.
 pub(crate) fn f64_vector(v: rapier3d::prelude::Vector) -> Vector3<f64> {
@@ -22,6 +23,8 @@ pub(crate) const PAD_CENTRE_MM: [f64; 3] = [14.8, 0.0, 35.0];
 pub(crate) struct Kinematics {
     /// World pose of each model link, mm.
     pub world_from_link: Vec<Isometry3<f64>>,
+    /// World pose of each joint frame (before its motion), mm, from the last update.
+    world_from_joint: Vec<Isometry3<f64>>,
     /// Each joint's world origin (mm) and unit axis, from the last update.
     joint_frames: Vec<(Point3<f64>, Vector3<f64>)>,
     /// The revolute joints from the palm to each link, palm first.
@@ -56,13 +59,9 @@ impl Kinematics {
             };
             if j.axis.is_some() {
                 c.push(ji);
-                driven_by[ji] = match (j.mimic, j.sdh_axis) {
-                    (Some(m), _) => model.joints[m.leader]
-                        .sdh_axis
-                        .map(|a| (a.index(), m.multiplier, m.offset_rad)),
-                    (None, Some(a)) => Some((a.index(), 1.0, 0.0)),
-                    (None, None) => None,
-                };
+                driven_by[ji] = model
+                    .axis_drive(ji)
+                    .map(|d| (d.axis, d.multiplier, d.offset_rad));
             }
             chain[j.child] = Some(c);
         }
@@ -77,6 +76,7 @@ impl Kinematics {
             .collect::<Result<Vec<_>, _>>()?;
         let mut kin = Kinematics {
             world_from_link: vec![Isometry3::identity(); n],
+            world_from_joint: vec![Isometry3::identity(); model.joints.len()],
             joint_frames: vec![(Point3::origin(), Vector3::zeros()); model.joints.len()],
             chain,
             driven_by,
@@ -88,28 +88,24 @@ impl Kinematics {
         Ok(kin)
     }
 
-    /// Forward kinematics at the drives' angles.
+    /// Forward kinematics at the drives' angles (the model's), and the revolute joints'
+    /// world origins and axes.
     pub fn update(&mut self, model: &HandModel, drives: &[Drive; NUM_AXES]) {
-        self.world_from_link[0] = Isometry3::translation(
-            WORLD_FROM_PALM_MM[0],
-            WORLD_FROM_PALM_MM[1],
-            WORLD_FROM_PALM_MM[2],
+        let q = drives.each_ref().map(|d| d.q_rad);
+        model.forward_kinematics_mm(
+            &world_from_palm_mm(),
+            &q,
+            &mut self.world_from_link,
+            &mut self.world_from_joint,
         );
         for (ji, j) in model.joints.iter().enumerate() {
-            let world_from_joint = self.world_from_link[j.parent] * j.parent_from_joint_mm;
-            self.world_from_link[j.child] = match j.axis {
-                Some(axis) => {
-                    let q = self.driven_by[ji]
-                        .map_or(0.0, |(a, mult, offset)| mult * drives[a].q_rad + offset);
-                    self.joint_frames[ji] = (
-                        Point3::from(world_from_joint.translation.vector),
-                        world_from_joint.rotation * axis,
-                    );
-                    let turn = UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), q);
-                    world_from_joint * turn
-                }
-                None => world_from_joint,
-            };
+            if let Some(axis) = j.axis {
+                let frame = self.world_from_joint[ji];
+                self.joint_frames[ji] = (
+                    Point3::from(frame.translation.vector),
+                    frame.rotation * axis,
+                );
+            }
         }
     }
 

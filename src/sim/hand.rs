@@ -3,9 +3,9 @@
 
 use super::chain::f64_vector;
 use super::config::{ObjectShape, PatchModelKind, SimConfig, SimConfigError};
-use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
 use super::skin::{SkinSample, object_sdf_mm, skin_samples};
+use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
 
 /// The skin model only looks this far (mm, along the pad) beyond the solver's contact points
 /// for the patch; across the pad it looks at the whole width.
@@ -93,19 +93,6 @@ pub struct SolverContact {
     pub normal: [f64; 3],
     /// Normal force (impulse / dt), N.
     pub force_n: f64,
-}
-
-/// A visual primitive of a link, for drawing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VisualShape<'a> {
-    /// URDF link name.
-    pub link: &'a str,
-    /// The primitive (URDF conventions: cylinders along local z).
-    pub primitive: &'a Primitive,
-    /// Pose of the primitive in the link frame: translation, mm.
-    pub translation_mm: [f64; 3],
-    /// Pose of the primitive in the link frame: rotation [x, y, z, w].
-    pub rotation_xyzw: [f64; 4],
 }
 
 /// The URDF palm frame -> the paper's world frame (a pure translation, see
@@ -572,22 +559,6 @@ impl SimHand {
                 point_mm: self.world.units.mm(c.point),
                 normal: [c.normal.x, c.normal.y, c.normal.z].map(f64::from),
                 force_n: c.force_n,
-            })
-            .collect()
-    }
-
-    /// Visual primitives of every link with their pose in the link frame.
-    pub fn visual_shapes(&self) -> Vec<VisualShape<'_>> {
-        self.model
-            .links
-            .iter()
-            .flat_map(|l| {
-                l.visuals.iter().map(move |v| VisualShape {
-                    link: &l.name,
-                    primitive: &v.primitive,
-                    translation_mm: v.link_from_shape_mm.translation.vector.into(),
-                    rotation_xyzw: quat_xyzw(&v.link_from_shape_mm.rotation),
-                })
             })
             .collect()
     }

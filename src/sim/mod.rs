@@ -6,9 +6,10 @@
 //!   (`units`: parry's contacts on the fingertip arc need millimetres for hulls and balls,
 //!   rapier's one-point line contacts need metres), `length_unit` 0.1 m; everything public is
 //!   mm and f64. The URDF palm frame maps to the world by the translation
-//!   [`WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
-//! - Hand ([`model`](HandModel)): `assets/sdh2.urdf` read by our own urdf-rs loader; a fixed
-//!   palm and kinematic finger links posed by forward kinematics (`chain`) from one axis
+//!   [`crate::model::WORLD_FROM_PALM_MM`] ([`palm_to_world_mm`]).
+//! - Hand ([`crate::model::HandModel`]): `assets/sdh2.urdf` read by the crate's one URDF
+//!   loader; a fixed palm and kinematic finger links posed by the model's forward kinematics
+//!   (`chain` holds the poses and the loads) from one axis
 //!   drive per SDH2 axis (`drive`: a geared joint with the diagonal of the mass matrix as
 //!   inertia, a PI position servo saturated at the current-limited torque, loaded by the
 //!   pads' contact forces and the links' weight; the base mimic is the kinematics'), the
@@ -41,7 +42,6 @@ mod geometry;
 mod hand;
 mod hulls;
 mod mesh_object;
-mod model;
 mod objects;
 mod pads;
 mod patch;
@@ -57,16 +57,11 @@ pub use config::{
     PhysicsOptions, SimConfig, SimConfigError, TactileOptions,
 };
 pub use geometry::{
-    FINGERTIP_ARC_STEP_DEG, MeshError, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM,
-    PROXIMAL_PAD_X_MM, TriMesh, fingertip_mesh, read_stl_vertices_mm, two_curvature_points_mm,
-    write_stl_m,
+    FINGERTIP_ARC_STEP_DEG, PAD_HALF_WIDTH_MM, PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM, TriMesh,
+    fingertip_mesh, fingertip_stl, two_curvature_points_mm,
 };
-pub use hand::{LinkPose, SimError, SimHand, SolverContact, VisualShape, palm_to_world_mm};
+pub use hand::{LinkPose, SimError, SimHand, SolverContact, palm_to_world_mm};
 pub use mesh_object::{LoadedMesh, MeshObjectError, ObjectMesh, load_object_mesh};
-pub use model::{
-    HandModel, JointModel, LinkModel, MimicModel, ModelError, PlacedShape, Primitive, SDH2_URDF,
-    WORLD_FROM_PALM_MM, axis_joint_name, link_matrix,
-};
 pub use patch::{PadCoordinates, pad_coordinates, pad_point_link_mm};
 pub use pinch::{Pinch, PinchOptions, PinchState, pinch_holds};
 pub use servo::Reference as ServoReference;

@@ -4,7 +4,8 @@
 use super::messages::{self, CloudPoint, FramePose, OBJECT_FRAME, Stamp};
 use super::schemas;
 use crate::controller::StepRecord;
-use crate::record::{HandModel, TickSample};
+use crate::model::HandModel;
+use crate::record::TickSample;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -50,7 +51,7 @@ pub enum McapExportError {
     },
     /// The hand model for `/tf` could not be loaded.
     #[error("MCAP export: {0}")]
-    Model(#[from] crate::record::ModelError),
+    Model(#[from] crate::model::ModelError),
 }
 
 /// Message counts of a finished export, by topic.
@@ -179,15 +180,18 @@ impl McapRecorder {
         self.write(0, ns, &messages::joint_state(stamp, &tick.joints))?;
         self.write(1, ns, &messages::tactile_sensor(stamp, tick.frame))?;
         self.write(2, ns, &messages::pressure_array_list(stamp, tick.frame))?;
-        let links = self.model.world_from_links(&tick.joints);
+        let links = self.model.world_from_links_mm(&tick.joints);
         let mut poses: Vec<FramePose<'_>> = self
             .model
-            .link_names()
+            .links
             .iter()
             .zip(links)
-            .map(|(name, world_from_child)| FramePose {
-                child: name,
-                world_from_child,
+            .map(|(link, mut world_from_child)| {
+                world_from_child.translation.vector *= 1e-3;
+                FramePose {
+                    child: &link.name,
+                    world_from_child,
+                }
             })
             .collect();
         if let Some(o) = tick.object {

@@ -1,13 +1,13 @@
-//! The hand model read from `assets/sdh2.urdf` with urdf-rs: links, joints, the 7 SDH axes and
-//! the base-axis mimic, in plain f64 types (no rapier here).
+//! [`HandModel`] read from a URDF with urdf-rs: links (inertia, collisions, visuals with their
+//! colours), joints, the 7 SDH axes and the base-axis mimic, in plain f64 types and mm.
 //!
 //! Own loader rather than rapier3d-urdf: that one ignores `<mimic>`, creates no motors and
-//! needs urdf-rs 0.9. Fixed joints are kept here and folded into their parent by the world
-//! builder.
+//! needs urdf-rs 0.9. Fixed joints are kept; the simulator folds them into their parent.
 
-use super::geometry::{MeshError, read_stl_vertices_mm};
 use crate::hand::{Axis, NUM_AXES};
+use crate::mesh::{StlError, parse_stl};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 /// The shipped URDF.
@@ -16,13 +16,25 @@ pub const SDH2_URDF: &str = include_str!("../../assets/sdh2.urdf");
 /// `sdh2_fingertip.stl`.
 pub const SDH2_FINGERTIP_STL: &[u8] = include_bytes!("../../assets/sdh2_fingertip.stl");
 
-/// Translation from the URDF palm frame to the paper's world frame, mm: f1's proximal joint
-/// axis (palm (-33, -19.05, 33.5)) becomes the origin; the axes are the same.
-pub const WORLD_FROM_PALM_MM: [f64; 3] = [33.0, 19.05, -33.5];
-
 /// Why a URDF cannot be used as the SDH2 model.
 #[derive(Debug, Error)]
 pub enum ModelError {
+    /// The URDF file cannot be read.
+    #[error("cannot read the URDF {path}: {source}", path = path.display())]
+    Read {
+        /// The URDF file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A URDF file that is read but cannot be used.
+    #[error("URDF {path}: {source}", path = path.display())]
+    InFile {
+        /// The URDF file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: Box<ModelError>,
+    },
     /// urdf-rs could not parse it.
     #[error("the URDF does not parse: {0}")]
     Parse(#[from] urdf_rs::UrdfError),
@@ -80,7 +92,7 @@ pub enum ModelError {
         /// The file name.
         file: String,
         /// What is wrong.
-        source: MeshError,
+        source: StlError,
     },
     /// The links do not form one tree rooted at the palm.
     #[error("the links do not form a single tree: {detail}")]
@@ -110,11 +122,13 @@ pub enum Primitive {
         /// Radius, mm.
         radius_mm: f64,
     },
-    /// The convex hull of these vertices (meshes are used as convex hulls).
+    /// A triangle mesh: every three vertices are one triangle of the file (scaled, in the
+    /// file's winding). The simulator collides with their convex hull; drawing uses the
+    /// triangles.
     ConvexMesh {
         /// The mesh file name in the URDF.
         file: String,
-        /// Vertices, mm (duplicates kept as read).
+        /// Vertices, mm, three per triangle (duplicates kept as read).
         vertices_mm: Vec<[f64; 3]>,
     },
 }
@@ -126,6 +140,15 @@ pub struct PlacedShape {
     pub primitive: Primitive,
     /// Pose of the primitive in the link frame (translation in mm).
     pub link_from_shape_mm: Isometry3<f64>,
+}
+
+/// One visual of a link: a placed shape and its URDF material colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Visual {
+    /// The geometry and its pose in the link frame.
+    pub shape: PlacedShape,
+    /// RGBA of the URDF material (inline or named), if it has a colour.
+    pub rgba: Option<[u8; 4]>,
 }
 
 /// One link.
@@ -141,8 +164,8 @@ pub struct LinkModel {
     pub inertia_kg_m2: [f64; 3],
     /// Collision shapes.
     pub collisions: Vec<PlacedShape>,
-    /// Visual shapes.
-    pub visuals: Vec<PlacedShape>,
+    /// Visual shapes with their colours.
+    pub visuals: Vec<Visual>,
     /// Tactile matrix carried by this link, if any.
     pub matrix: Option<usize>,
 }
@@ -252,12 +275,15 @@ fn primitive(
                 file: filename.clone(),
             })?;
             let s = scale.as_ref().map_or([1.0; 3], |v| v.0);
-            let vertices_mm = read_stl_vertices_mm(&bytes)
-                .map_err(|source| ModelError::Mesh {
+            let triangles =
+                parse_stl(&bytes, Path::new(filename)).map_err(|source| ModelError::Mesh {
                     file: filename.clone(),
                     source,
-                })?
-                .into_iter()
+                })?;
+            let vertices_mm = triangles
+                .iter()
+                .flatten()
+                .map(|v| v.map(|x| f64::from(x) * 1000.0))
                 .map(|v| [v[0] * s[0], v[1] * s[1], v[2] * s[2]])
                 .collect();
             Primitive::ConvexMesh {
@@ -266,6 +292,22 @@ fn primitive(
             }
         }
     })
+}
+
+/// The colour of a visual's material: its own `<color>`, else the named robot-level
+/// material's.
+fn material_rgba(m: Option<&urdf_rs::Material>, named: &[urdf_rs::Material]) -> Option<[u8; 4]> {
+    let m = m?;
+    let color = m
+        .color
+        .as_ref()
+        .or_else(|| named.iter().find(|n| n.name == m.name)?.color.as_ref())?;
+    Some(
+        color
+            .rgba
+            .0
+            .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8),
+    )
 }
 
 fn joint_kind_name(t: &urdf_rs::JointType) -> &'static str {
@@ -285,6 +327,27 @@ impl HandModel {
     pub fn sdh2() -> Result<HandModel, ModelError> {
         HandModel::from_urdf_str(SDH2_URDF, &|file| {
             (file == "sdh2_fingertip.stl").then(|| SDH2_FINGERTIP_STL.to_vec())
+        })
+    }
+
+    /// Load a URDF file; its mesh files are read relative to the URDF's directory
+    /// (`file://` names too; `package://` and other URLs are missing meshes).
+    pub fn load(path: &Path) -> Result<HandModel, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let meshes = |file: &str| {
+            let local = file.strip_prefix("file://").unwrap_or(file);
+            if local.contains("://") {
+                return None;
+            }
+            std::fs::read(dir.join(local)).ok()
+        };
+        HandModel::from_urdf_str(&text, &meshes).map_err(|e| ModelError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
         })
     }
 
@@ -332,8 +395,13 @@ impl HandModel {
                 visuals: l
                     .visual
                     .iter()
-                    .map(|v| place(&v.origin, &v.geometry))
-                    .collect::<Result<_, _>>()?,
+                    .map(|v| {
+                        Ok(Visual {
+                            shape: place(&v.origin, &v.geometry)?,
+                            rgba: material_rgba(v.material.as_ref(), &robot.materials),
+                        })
+                    })
+                    .collect::<Result<_, ModelError>>()?,
                 matrix: link_matrix(&l.name),
             });
         }
