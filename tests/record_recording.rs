@@ -7,7 +7,7 @@ use sdh2_testbed::backend::{GroundTruthContact, ObjectState};
 use sdh2_testbed::controller::StepRecord;
 use sdh2_testbed::hand::{Axis, Finger, JointVector, PadPart};
 use sdh2_testbed::kinematics;
-use sdh2_testbed::model::HandModel;
+use sdh2_testbed::model::{HandModel, VENDOR_VISUALS};
 use sdh2_testbed::record::{ObjectVisual, Recorder, RerunArgs, SceneSetup, TickSample};
 use sdh2_testbed::tactile::{
     CELLS_PER_FRAME, CELLS_X, ContactExtraction, MatrixLayout, TactileFrame, extract_contact,
@@ -421,4 +421,58 @@ fn ticks_are_thinned_to_the_interval() {
     rec.finish().unwrap();
     // The default interval is 10 ms: ticks at 0, 10 and 20 ms.
     assert_eq!(rows_of(&path, "/physics/solver_force_n"), 3);
+}
+
+/// Vertices of the static `Mesh3D` on each entity of a saved recording.
+fn mesh_vertices(path: &Path) -> std::collections::BTreeMap<String, usize> {
+    let positions = rerun::Mesh3D::descriptor_vertex_positions().component;
+    let file = std::fs::File::open(path).unwrap();
+    let mut out = std::collections::BTreeMap::new();
+    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
+        if let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() {
+            let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+            if !store.is_recording() || !chunk.is_static() {
+                continue;
+            }
+            if let Some(values) = chunk.raw_component_array(positions) {
+                *out.entry(chunk.entity_path().to_string()).or_insert(0) += values.len();
+            }
+        }
+    }
+    out
+}
+
+/// Every link with a visual carries the vendor's mesh, with as many vertices as its STL file
+/// has triangle corners (the count read from the file's own header).
+#[test]
+fn every_link_with_a_visual_is_drawn_with_the_vendor_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("meshes.rrd");
+    record(&path);
+    let vertices = mesh_vertices(&path);
+    let model = HandModel::load(&urdf_path()).unwrap();
+    let mut links = 0;
+    for link in model.links.iter().filter(|l| !l.visuals.is_empty()) {
+        let v = VENDOR_VISUALS
+            .iter()
+            .find(|v| v.link == link.name)
+            .unwrap_or_else(|| panic!("no vendor mesh for {}", link.name));
+        let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets")
+            .join(v.file);
+        let bytes = std::fs::read(&file).unwrap();
+        let triangles = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) as usize;
+        assert_eq!(
+            bytes.len(),
+            84 + 50 * triangles,
+            "{} is a binary STL",
+            v.file
+        );
+        let entity = format!("/world/hand/{}/mesh", link.name);
+        assert_eq!(vertices.get(&entity), Some(&(3 * triangles)), "{entity}");
+        links += 1;
+    }
+    assert_eq!(links, 10);
+    // The URDF's own visuals stay in the recording, beside the meshes.
+    assert!(vertices.contains_key("/world/hand/f1_distal_link/primitives/visual_0"));
 }

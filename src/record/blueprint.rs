@@ -2,13 +2,26 @@
 
 use super::paths;
 use super::recorder::STEP_TIMELINE;
+use crate::model::VENDOR_VISUALS;
 use rerun::blueprint::{
     Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TimePanel, TimeSeriesView, Vertical,
 };
 
 /// 3D scene | Qc, joints, grasp force, d | fingertip tactile images, physics plots.
+///
+/// The scene shows the vendor's meshes; the URDF's primitives of those links (what the
+/// simulator collides with) are left out of it and can be added back in the viewer (the
+/// view's entity list, `world/hand/<link>/primitives`).
 pub fn blueprint() -> Blueprint {
-    let scene = Spatial3DView::new("hand and object").with_origin(paths::WORLD);
+    let mut contents = vec![format!("+ /{}/**", paths::WORLD)];
+    contents.extend(
+        VENDOR_VISUALS
+            .iter()
+            .map(|v| format!("- /{}/**", paths::link_primitives(v.link))),
+    );
+    let scene = Spatial3DView::new("hand and object")
+        .with_origin(paths::WORLD)
+        .with_contents(contents);
     let step_plots = Vertical::new([
         TimeSeriesView::new("Qc").with_origin("/step/qc").into(),
         TimeSeriesView::new("quality measures")

@@ -97,9 +97,20 @@ pub fn link(name: &str) -> String {
     format!("{HAND}/{name}")
 }
 
-/// One visual of a link (static geometry with its static pose in the link frame).
+/// The URDF's own visuals of a link (the collision primitives and the generated fingertip),
+/// hidden in the default layout where the vendor mesh stands in for them.
+pub fn link_primitives(link_name: &str) -> String {
+    format!("{HAND}/{link_name}/primitives")
+}
+
+/// One URDF visual of a link (static geometry with its static pose in the link frame).
 pub fn link_visual(link_name: &str, k: usize) -> String {
-    format!("{HAND}/{link_name}/visual_{k}")
+    format!("{}/visual_{k}", link_primitives(link_name))
+}
+
+/// The vendor's visual mesh of a link (static, with its visual origin as static pose).
+pub fn link_mesh(link_name: &str) -> String {
+    format!("{HAND}/{link_name}/mesh")
 }
 
 /// Name and colour of one time series.

@@ -1,11 +1,12 @@
-//! [`Recorder::log_setup`]: the static scene (hand visuals, object geometry, gravity).
+//! [`Recorder::log_setup`]: the static scene (the hand's URDF visuals and vendor meshes,
+//! object geometry, gravity).
 
 use super::draw::{flat_mesh, rotation_z_to};
 use super::error::RecordError;
 use super::paths;
 use super::recorder::Recorder;
 use super::scene::{ObjectVisual, SceneSetup};
-use crate::model::{HandModel, Primitive, WORLD_FROM_PALM_MM};
+use crate::model::{HandModel, Primitive, WORLD_FROM_PALM_MM, vendor_meshes};
 use nalgebra::Isometry3;
 
 /// Metres per millimetre.
@@ -16,6 +17,8 @@ const MM_PER_M: f64 = 1000.0;
 const GRAVITY_ARROW_M: f64 = 0.05;
 /// Colour of visuals without a URDF material.
 const DEFAULT_LINK_RGBA: [u8; 4] = [160, 160, 170, 255];
+/// Colour of the vendor meshes (its `Schunk/LightGrey`).
+const VENDOR_MESH_RGBA: [u8; 4] = [190, 190, 196, 255];
 /// Smallest hull volume drawn (1 mm^3), m^3.
 const MIN_HULL_VOLUME_M3: f64 = 1e-9;
 /// Colour of the object.
@@ -77,8 +80,8 @@ fn convex_hull_m(points_mm: &[[f64; 3]]) -> Option<Vec<[[f32; 3]; 3]>> {
 }
 
 impl Recorder {
-    /// Log the static scene once: the view coordinates, the hand's visuals from its URDF, the
-    /// object's geometry and gravity. Remembers the friction coefficient for the cones.
+    /// Log the static scene once: the view coordinates, the hand's visuals from its URDF and
+    /// the vendor's meshes, the object's geometry and gravity. Remembers the friction coefficient for the cones.
     pub fn log_setup(&mut self, setup: &SceneSetup) -> Result<(), RecordError> {
         self.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
         let hand = HandModel::load(&setup.urdf_path)?;
@@ -89,6 +92,7 @@ impl Recorder {
             ),
         )?;
         self.log_hand_visuals(&hand)?;
+        self.log_vendor_meshes(&hand)?;
         self.hand = Some(hand);
         self.friction_coefficient = if setup.friction_coefficient.is_finite() {
             setup.friction_coefficient.abs()
@@ -155,6 +159,16 @@ impl Recorder {
                     }
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// The vendor's meshes on the links that have one (see `model::vendor`).
+    fn log_vendor_meshes(&self, hand: &HandModel) -> Result<(), RecordError> {
+        for mesh in vendor_meshes(hand)? {
+            let entity = paths::link_mesh(&hand.links[mesh.link].name);
+            self.log_static(&entity, &transform_mm(&mesh.link_from_mesh_mm))?;
+            self.log_mesh(&entity, &mesh.triangles_m, color(VENDOR_MESH_RGBA))?;
         }
         Ok(())
     }
