@@ -211,6 +211,48 @@ mod tests {
         }
     }
 
+    /// The pads are on the same side and at the same height: the largest link x of the
+    /// vendor's finger and finger tip (their pad faces) is within 0.6 mm of our collision
+    /// geometry's (the proximal box, the fingertip hull), and both stretch to -x behind.
+    #[test]
+    fn the_vendor_pads_face_ours() {
+        let model = sdh2();
+        let meshes = vendor_meshes(&model).unwrap_or_else(|e| panic!("{e}"));
+        for link in ["f1_proximal_link", "thumb_distal_link"] {
+            let li = model.link(link).expect("an SDH2 link");
+            let mesh = meshes.iter().find(|m| m.link == li).expect("its mesh");
+            let xs: Vec<f64> = mesh
+                .triangles_m
+                .iter()
+                .flatten()
+                .map(|v| f64::from(v[0]) * 1000.0)
+                .collect();
+            let vendor_max = xs.iter().copied().fold(f64::MIN, f64::max);
+            let vendor_min = xs.iter().copied().fold(f64::MAX, f64::min);
+            let ours_max = model.links[li]
+                .collisions
+                .iter()
+                .map(|c| match &c.primitive {
+                    crate::model::Primitive::Box { half_extents_mm } => {
+                        c.link_from_shape_mm.translation.x + half_extents_mm[0]
+                    }
+                    crate::model::Primitive::ConvexMesh { vertices_mm, .. } => {
+                        vertices_mm.iter().map(|v| v[0]).fold(f64::MIN, f64::max)
+                    }
+                    other => panic!("{link}: unexpected {other:?}"),
+                })
+                .fold(f64::MIN, f64::max);
+            assert!(
+                (vendor_max - ours_max).abs() < 0.6,
+                "{link}: vendor pad at x = {vendor_max} mm, ours at {ours_max} mm"
+            );
+            assert!(
+                vendor_min < -10.0,
+                "{link}: vendor back at x = {vendor_min} mm"
+            );
+        }
+    }
+
     #[test]
     fn every_link_of_the_sdh2_gets_its_mesh() {
         let model = sdh2();

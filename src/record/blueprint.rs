@@ -3,11 +3,14 @@
 use super::paths;
 use super::recorder::STEP_TIMELINE;
 use crate::model::VENDOR_VISUALS;
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, Horizontal, Spatial2DView, Spatial3DView, Tabs, TimePanel, TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial2DView, Spatial3DView, Tabs,
+    TimePanel, TimeSeriesView, Vertical,
 };
 
-/// 3D scene | Qc, joints, grasp force, d | fingertip tactile images, physics plots.
+/// 3D scene | Qc, joints, grasp force, d | fingertip tactile images, physics plots; the side
+/// panels and the time panel start collapsed (one click opens them).
 ///
 /// The scene shows the vendor's meshes; the URDF's primitives of those links (what the
 /// simulator collides with) are left out of it and can be added back in the viewer (the
@@ -67,5 +70,11 @@ pub fn blueprint() -> Blueprint {
         Horizontal::new([scene.into(), step_plots.into(), side.into()])
             .with_column_shares([2.0, 1.2, 1.0]),
     )
-    .with_time_panel(TimePanel::new().with_timeline(STEP_TIMELINE))
+    .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+    .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+    .with_time_panel(
+        TimePanel::new()
+            .with_timeline(STEP_TIMELINE)
+            .with_state(PanelState::Collapsed),
+    )
 }
