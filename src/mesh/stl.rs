@@ -188,18 +188,8 @@ mod tests {
     use super::*;
 
     fn binary(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
-        let mut out = vec![0u8; 80];
-        out.extend_from_slice(&(tris.len() as u32).to_le_bytes());
-        for t in tris {
-            out.extend_from_slice(&[0u8; 12]);
-            for v in t {
-                for c in v {
-                    out.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-            out.extend_from_slice(&[0u8; 2]);
-        }
-        out
+        let tris: Vec<[[f64; 3]; 3]> = tris.iter().map(|t| t.map(|v| v.map(f64::from))).collect();
+        write_binary_stl("", &tris, 1.0)
     }
 
     const TRI: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.5]];

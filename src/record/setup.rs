@@ -233,13 +233,7 @@ impl Recorder {
                 let soup = convex_hull_m(points_mm).ok_or(RecordError::ObjectHull {
                     points: points_mm.len(),
                 })?;
-                let (positions, normals) = flat_mesh(&soup);
-                self.log_static(
-                    paths::OBJECT_SHAPE,
-                    &rerun::Mesh3D::new(positions)
-                        .with_vertex_normals(normals)
-                        .with_albedo_factor(c.0),
-                )
+                self.log_mesh(paths::OBJECT_SHAPE, &soup, c)
             }
             ObjectVisual::Mesh {
                 vertices_mm,
@@ -258,13 +252,7 @@ impl Recorder {
                     };
                     soup.push([corner(tri[0])?, corner(tri[1])?, corner(tri[2])?]);
                 }
-                let (positions, normals) = flat_mesh(&soup);
-                self.log_static(
-                    paths::OBJECT_SHAPE,
-                    &rerun::Mesh3D::new(positions)
-                        .with_vertex_normals(normals)
-                        .with_albedo_factor(c.0),
-                )
+                self.log_mesh(paths::OBJECT_SHAPE, &soup, c)
             }
         }
     }
