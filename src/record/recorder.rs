@@ -28,10 +28,12 @@ const SAVE_FLUSH_ROWS: u64 = 1024;
 /// the inputs in mm are converted). Scalars keep the unit their entity path names.
 /// The recording id is `<scenario>-seed<seed>` and no wall-clock timeline is logged, so the
 /// same scenario and seed give the same data; for `--save` the batcher cuts chunks by row
-/// count and size only, so the chunk boundaries repeat too. (Row and chunk ids are rerun's
-/// clock-based ids and the blueprint's ids are random: compare recordings with
-/// `rerun rrd compare --unordered`.) Every tick also carries the `step` timeline: the last
-/// accepted step, 0 before the initial grasp is accepted.
+/// count and size. (Row and chunk ids are rerun's clock-based ids and the blueprint's ids are
+/// random. Two saves of a whole `sdh2 run` can still cut some entity's chunks at other rows,
+/// seen as 999 vs 1023 rows on `world/contacts/friction_cones`, which
+/// `rerun rrd compare --unordered` reports as a difference: compare such recordings row by
+/// row.) Every tick also carries the `step` timeline: the last accepted step, 0 before the
+/// initial grasp is accepted.
 pub struct Recorder {
     pub(super) rec: RecordingStream,
     pub(super) hand: Option<HandModel>,
