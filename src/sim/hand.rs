@@ -1,9 +1,9 @@
 //! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
-//! recordings (link poses, object pose, ground-truth solver contacts, visual shapes).
+//! recordings (link poses, object pose, ground-truth contacts).
 
 use super::config::{ObjectShape, SimConfig, SimConfigError};
-use super::model::{HandModel, ModelError, Primitive, WORLD_FROM_PALM_MM};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
+use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
 use super::servo::Reference;
 use super::world::{BuildError, RawContact, World, motor_of};
 use crate::backend::{
@@ -87,19 +87,6 @@ pub struct SolverContact {
     pub normal: [f64; 3],
     /// Normal force (impulse / dt), N.
     pub force_n: f64,
-}
-
-/// A visual primitive of a link, for drawing.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct VisualShape<'a> {
-    /// URDF link name.
-    pub link: &'a str,
-    /// The primitive (URDF conventions: cylinders along local z).
-    pub primitive: &'a Primitive,
-    /// Pose of the primitive in the link frame: translation, mm.
-    pub translation_mm: [f64; 3],
-    /// Pose of the primitive in the link frame: rotation [x, y, z, w].
-    pub rotation_xyzw: [f64; 4],
 }
 
 /// The URDF palm frame -> the paper's world frame (a pure translation, see
@@ -442,22 +429,6 @@ impl SimHand {
                 point_mm: self.world.units.mm(c.point),
                 normal: [c.normal.x, c.normal.y, c.normal.z].map(f64::from),
                 force_n: c.force_n,
-            })
-            .collect()
-    }
-
-    /// Visual primitives of every link with their pose in the link frame.
-    pub fn visual_shapes(&self) -> Vec<VisualShape<'_>> {
-        self.model
-            .links
-            .iter()
-            .flat_map(|l| {
-                l.visuals.iter().map(move |v| VisualShape {
-                    link: &l.name,
-                    primitive: &v.primitive,
-                    translation_mm: v.link_from_shape_mm.translation.vector.into(),
-                    rotation_xyzw: quat_xyzw(&v.link_from_shape_mm.rotation),
-                })
             })
             .collect()
     }

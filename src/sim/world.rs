@@ -11,12 +11,12 @@ use super::config::{MotorOptions, SimConfig};
 use super::contact::pad_contacts;
 pub(crate) use super::contact::{PadCollider, RawContact};
 use super::drive::{Drive, DriveParams, Load};
-use super::model::{HandModel, Primitive};
 use super::objects::insert_object;
 use super::pads::{CompliantPads, Layer, StepInput};
 use super::servo::Reference;
 pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
+use crate::model::{HandModel, Primitive};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
