@@ -144,7 +144,6 @@ fn online(kind: MeasureKind, terms: Option<Weights>) -> QualityParams {
 }
 
 #[test]
-#[ignore = "not met yet: on this plant the estimate stays 25-70 deg off the analytic gradient (issue 22 report)"]
 fn online_comfort_gradient_converges_to_the_analytic_one() {
     let p = params(online(MeasureKind::Comfort, None));
     let run = drive(p.clone());
@@ -162,15 +161,53 @@ fn online_comfort_gradient_converges_to_the_analytic_one() {
     );
 }
 
+/// The online estimate of `kind` converges to the measure's central-difference gradient
+/// within 15 deg (median of the last 10 accepted steps, at least 10 of them), and the run
+/// improves the measure.
+fn converges_to_the_central_difference(kind: MeasureKind, terms: Option<Weights>) {
+    let p = params(online(kind, terms));
+    let run = drive(p.clone());
+    let m = p.quality.measure();
+    let a = angles(&run, m, p.mu, false);
+    eprintln!("{}: stop {:?}, angles {a:.1?}", m.name(), run.stop);
+    assert!(a.len() >= 10, "{}: only {} steps", m.name(), a.len());
+    let tail = &a[a.len() - 10..];
+    assert!(
+        median(tail) <= 15.0,
+        "{}: last 10 angles {tail:.1?}",
+        m.name()
+    );
+    let v: Vec<f64> = run.records.iter().map(|r| r.quality.value).collect();
+    assert!(
+        v[v.len() - 1] < v[0],
+        "{}: {} -> {}",
+        m.name(),
+        v[0],
+        v[v.len() - 1]
+    );
+}
+
 #[test]
-#[ignore = "not met yet: on this plant the estimates stay 50-100 deg off the central differences (issue 22 report)"]
-fn online_gradient_converges_to_the_central_difference_of_every_other_measure() {
-    let mut cases = vec![
-        (MeasureKind::FrictionMargin, None),
-        (MeasureKind::Manipulability, None),
-        (MeasureKind::JointLimitDistance, None),
-    ];
-    cases.push((
+fn online_manipulability_gradient_converges_to_its_central_difference() {
+    converges_to_the_central_difference(MeasureKind::Manipulability, None);
+}
+
+#[test]
+#[ignore = "not met yet: on this plant friction_margin falls from 0.031 to 0.0004 (its optimum, 0) in 8 accepted steps and the run stops there; the last 5 estimates are within 6 deg, but the test asks for 10 steps (issue 22 report)"]
+fn online_friction_margin_gradient_converges_to_its_central_difference() {
+    converges_to_the_central_difference(MeasureKind::FrictionMargin, None);
+}
+
+#[test]
+#[ignore = "not met yet: joint_limit_distance is a max over joints; on this plant theta3 and theta6 tie, the worst joint switches from step to step and the smooth local model's estimates are 22-71 deg off where the reference is not zero (median of the last 10: 22.9 deg, asked 15; it falls 0.111 -> 0.019 in 31 steps) (issue 22 report)"]
+fn online_joint_limit_distance_gradient_converges_to_its_central_difference() {
+    converges_to_the_central_difference(MeasureKind::JointLimitDistance, None);
+}
+
+#[test]
+#[ignore = "not met yet: on this plant the weighted comfort + friction_margin reaches its optimum in 8 accepted steps and the run stops there; the last 5 estimates are within 5 deg, but the test asks for 10 steps (issue 22 report)"]
+fn online_weighted_gradient_converges_to_its_central_difference() {
+    converges_to_the_central_difference(
         MeasureKind::Weighted,
         Some(
             Weights::from_pairs(&[
@@ -179,26 +216,5 @@ fn online_gradient_converges_to_the_central_difference_of_every_other_measure() 
             ])
             .unwrap(),
         ),
-    ));
-    let mut failures = Vec::new();
-    for (kind, terms) in cases {
-        let p = params(online(kind, terms));
-        let run = drive(p.clone());
-        let m = p.quality.measure();
-        let a = angles(&run, m, p.mu, false);
-        eprintln!("{}: stop {:?}, angles {a:.1?}", m.name(), run.stop);
-        if a.len() < 10 {
-            failures.push(format!("{}: only {} steps", m.name(), a.len()));
-            continue;
-        }
-        let tail = &a[a.len() - 10..];
-        if median(tail) > 15.0 {
-            failures.push(format!("{}: last 10 angles {tail:.1?}", m.name()));
-        }
-        let v: Vec<f64> = run.records.iter().map(|r| r.quality.value).collect();
-        if v[v.len() - 1] >= v[0] {
-            failures.push(format!("{}: {} -> {}", m.name(), v[0], v[v.len() - 1]));
-        }
-    }
-    assert!(failures.is_empty(), "{failures:#?}");
+    );
 }

@@ -62,6 +62,22 @@ struct Direction {
     exploratory: bool,
 }
 
+/// The shortest online step, as a fraction of `joint_step_deg`.
+const MIN_STEP_SCALE: f64 = 1.0 / 16.0;
+
+/// The online estimator and the state of its dither and trust region.
+#[derive(Debug, Clone, Copy)]
+struct Online {
+    estimator: OnlineGradient,
+    /// Dithered plans so far per finger (the side of the turn alternates per finger).
+    turns: [u32; 2],
+    /// Online plans so far (the sign of the squeeze alternates with each, retries included).
+    plans: u32,
+    /// The step's length as a fraction of `joint_step_deg`: halved by each undone step,
+    /// doubled (up to 1) by each accepted one.
+    step_scale: f64,
+}
+
 /// Algorithm 1 as a pure state machine. Feed it one [`Observation`] per control tick.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -83,13 +99,11 @@ pub struct Controller {
     prev_joints: Option<JointVector>,
     stop_requested: bool,
     /// The online gradient estimate (`gradient = "online"` only).
-    estimator: Option<OnlineGradient>,
+    online: Option<Online>,
     /// The step being settled was planned as exploratory.
     exploring: bool,
     /// Exploratory steps undone in a row.
     explore_retries: u32,
-    /// Exploratory steps planned so far (their side alternates).
-    explorations: u32,
 }
 
 fn max_abs_diff_deg(a: &PlanarJoints, b: &PlanarJoints) -> f64 {
@@ -105,8 +119,12 @@ impl Controller {
     pub fn new(params: ControllerParams) -> Result<Self, ParamError> {
         params.validate()?;
         let commanded = PlanarJoints::from_deg(params.open_deg);
-        let estimator = (params.quality.gradient == GradientSource::Online)
-            .then(|| OnlineGradient::new(params.quality.online.forgetting));
+        let online = (params.quality.gradient == GradientSource::Online).then(|| Online {
+            estimator: OnlineGradient::new(params.quality.online.forgetting),
+            turns: [0; 2],
+            plans: 0,
+            step_scale: 1.0,
+        });
         Ok(Controller {
             params,
             phase: Phase::Opening,
@@ -120,10 +138,9 @@ impl Controller {
             k: 0,
             prev_joints: None,
             stop_requested: false,
-            estimator,
+            online,
             exploring: false,
             explore_retries: 0,
-            explorations: 0,
         })
     }
 
@@ -393,10 +410,18 @@ impl Controller {
             };
             self.commanded = prev.commanded;
             self.planned_distance_mm = Some(prev.record.planned_distance_mm);
-            if self.exploring && self.explore_retries < p.quality.online.max_explore_retries {
+            let warming = self
+                .online
+                .is_some_and(|o| o.estimator.samples() < p.quality.online.warmup_steps);
+            if self.exploring
+                && (warming || self.explore_retries < p.quality.online.max_explore_retries)
+            {
                 // An exploratory step is a measurement: undo it and plan the step again
-                // with what it taught the estimator.
+                // with what it taught the estimator, half as long (the trust region).
                 self.explore_retries += 1;
+                if let Some(o) = self.online.as_mut() {
+                    o.step_scale = (0.5 * o.step_scale).max(MIN_STEP_SCALE);
+                }
                 self.phase = Phase::Retrying { ticks: 0, reason };
                 let event = Event::ExplorationUndone {
                     k: prev.record.k,
@@ -425,6 +450,9 @@ impl Controller {
         self.resenses = 0;
         self.retrying = false;
         self.explore_retries = 0;
+        if let Some(o) = self.online.as_mut() {
+            o.step_scale = (2.0 * o.step_scale).min(1.0);
+        }
         let input = StepInput {
             k: self.k,
             independent: alternating_independent(self.k, self.role_shift),
@@ -455,11 +483,10 @@ impl Controller {
 
     /// Feed the online estimator the step from accepted `prev` to the sensed `q`, `value`.
     fn learn(&mut self, prev: &Accepted, q: &PlanarJoints, value: f64) {
-        if let Some(est) = self.estimator.as_mut() {
-            let a = q.to_deg();
-            let b = prev.input.joints.to_deg();
-            est.update(
-                [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]],
+        if let Some(o) = self.online.as_mut() {
+            o.estimator.update(
+                prev.input.joints.to_deg(),
+                q.to_deg(),
                 value - prev.record.quality.value,
             );
         }
@@ -477,7 +504,7 @@ impl Controller {
                 exploratory: false,
             };
         }
-        let Some(est) = self.estimator else {
+        let Some(online) = self.online.as_mut() else {
             return Direction {
                 along: Some(truth.map_or([0.0; 2], |g| [-g[0], -g[1]])),
                 estimate: None,
@@ -486,9 +513,9 @@ impl Controller {
             };
         };
         let o = q.online;
-        let g = est.finger_gradient_per_rad(independent);
-        let exploratory =
-            est.samples() < o.warmup_steps || est.last_relative_error() > o.poor_error_fraction;
+        let g = online
+            .estimator
+            .finger_gradient_per_rad(independent, state.joints.to_deg());
         let norm = g[0].hypot(g[1]);
         let mut d = if norm > 0.0 {
             [-g[0] / norm, -g[1] / norm]
@@ -496,21 +523,18 @@ impl Controller {
             // Nothing known yet about this finger: probe along its proximal joint.
             [1.0, 0.0]
         };
-        if exploratory {
-            let side = if self.explorations.is_multiple_of(2) {
-                1.0
-            } else {
-                -1.0
-            };
-            self.explorations += 1;
-            let (s, c) = (side * o.explore_angle_deg.to_radians()).sin_cos();
-            d = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-        }
+        // The dither: turn the descent direction, to alternate sides for each finger, so
+        // that each finger's samples span both of its joints.
+        let n = &mut online.turns[independent.index()];
+        let side = if n.is_multiple_of(2) { 1.0 } else { -1.0 };
+        *n += 1;
+        let (s, c) = (side * o.explore_angle_deg.to_radians()).sin_cos();
+        d = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
         Direction {
             along: Some(d),
             estimate: Some(g),
             truth,
-            exploratory,
+            exploratory: true,
         }
     }
 
@@ -519,7 +543,22 @@ impl Controller {
         self.exploring = dir.exploratory;
         match dir.along {
             None => plan_step(&self.params, input),
-            Some(d) => plan_step_along(&self.params, input, d),
+            Some(d) => {
+                let (step_deg, squeeze_mm) = match self.online.as_mut() {
+                    Some(o) => {
+                        // The squeeze dither: in (a shorter distance) and out on alternate
+                        // plans, retries included; in first, which holds the object harder.
+                        let sign = if o.plans.is_multiple_of(2) { -1.0 } else { 1.0 };
+                        o.plans += 1;
+                        (
+                            self.params.joint_step_deg * o.step_scale,
+                            sign * self.params.quality.online.squeeze_dither_mm * o.step_scale,
+                        )
+                    }
+                    None => (self.params.joint_step_deg, 0.0),
+                };
+                plan_step_along(&self.params, input, d, step_deg, squeeze_mm)
+            }
         }
     }
 

@@ -91,18 +91,28 @@ pub fn alternating_independent(k: u32, shift: u32) -> Finger {
 pub fn plan_step(p: &ControllerParams, input: &StepInput) -> Result<StepPlan, StopReason> {
     let step = p.joint_step_deg.to_radians();
     let (ip, id) = input.joints.finger(input.independent);
-    plan_with_independent(p, input, (toward_zero(ip, step), toward_zero(id, step)))
+    plan_with_independent(
+        p,
+        input,
+        (toward_zero(ip, step), toward_zero(id, step)),
+        0.0,
+    )
 }
 
-/// Plan step k -> k+1 with the independent finger stepping `joint_step_deg` along
-/// `direction` = (proximal, distal), any length (normalised here; a zero direction leaves
-/// the independent finger where it is). The rest is Algorithm 1's, as in [`plan_step`].
+/// Plan step k -> k+1 with the independent finger stepping `step_deg` (the online
+/// estimator's trust region; `joint_step_deg` otherwise) along `direction` = (proximal,
+/// distal), any length (normalised here; a zero direction leaves the independent finger where
+/// it is), and the contact distance of Eq. 18 shifted by `distance_offset_mm` on top of the
+/// force regulation (the online estimator's squeeze dither; 0 for none). The rest is
+/// Algorithm 1's, as in [`plan_step`].
 pub fn plan_step_along(
     p: &ControllerParams,
     input: &StepInput,
     direction: [f64; 2],
+    step_deg: f64,
+    distance_offset_mm: f64,
 ) -> Result<StepPlan, StopReason> {
-    let step = p.joint_step_deg.to_radians();
+    let step = step_deg.to_radians();
     let (ip, id) = input.joints.finger(input.independent);
     let norm = direction[0].hypot(direction[1]);
     let (dp, dd) = if norm > 0.0 && norm.is_finite() {
@@ -118,7 +128,7 @@ pub fn plan_step_along(
             finger: input.independent,
         });
     }
-    plan_with_independent(p, input, (np, nd))
+    plan_with_independent(p, input, (np, nd), distance_offset_mm)
 }
 
 /// The rest of the plan once the independent finger's new joints are chosen: force
@@ -127,6 +137,7 @@ fn plan_with_independent(
     p: &ControllerParams,
     input: &StepInput,
     (ip, id): (f64, f64),
+    distance_offset_mm: f64,
 ) -> Result<StepPlan, StopReason> {
     let ind = input.independent;
     let fol = ind.other();
@@ -136,7 +147,12 @@ fn plan_with_independent(
         ForceAction::Hold => 0.0,
         ForceAction::Release => p.lambda_mm,
     };
-    let d_next = (input.distance_mm + delta).max(0.0);
+    // Without an offset the sum is the paper's, to the bit.
+    let d_next = if distance_offset_mm == 0.0 {
+        (input.distance_mm + delta).max(0.0)
+    } else {
+        (input.distance_mm + delta + distance_offset_mm).max(0.0)
+    };
     let cgx_ind = input.cgx_mm[ind.index()];
     let cgx_fol = input.cgx_mm[fol.index()];
     let lost = |finger| StopReason::ContactLost { finger };

@@ -60,23 +60,23 @@ struct QualityFile {
     warmup_steps: u32,
     #[serde(default = "default_explore_angle")]
     explore_angle_deg: f64,
-    #[serde(default = "default_poor_error")]
-    poor_error_fraction: f64,
+    #[serde(default = "default_squeeze_dither")]
+    squeeze_dither_mm: f64,
     #[serde(default = "default_explore_retries")]
     max_explore_retries: u32,
 }
 
 fn default_forgetting() -> f64 {
-    0.9
+    0.8
 }
 fn default_warmup() -> u32 {
-    4
+    8
 }
 fn default_explore_angle() -> f64 {
     30.0
 }
-fn default_poor_error() -> f64 {
-    0.5
+fn default_squeeze_dither() -> f64 {
+    0.2
 }
 fn default_explore_retries() -> u32 {
     3
@@ -86,20 +86,26 @@ fn default_explore_retries() -> u32 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnlineParams {
     /// `forgetting`: RLS forgetting factor in (0, 1]; a sample's weight falls by this factor
-    /// per later sample (0.9: about the last 10 samples count). Default 0.9.
+    /// per later sample (0.8: about the last 5 samples count, which the 5 parameters need).
+    /// Default 0.8.
     pub forgetting: f64,
-    /// `warmup_steps`: the first this many steps are exploratory. Default 4.
+    /// `warmup_steps`: until the estimator has this many samples, a step that worsens the
+    /// measure is undone and planned again however often it happens (the estimate is still
+    /// being formed; it needs 5 samples at least). Default 8.
     pub warmup_steps: u32,
-    /// `explore_angle_deg`: an exploratory step turns the estimated descent direction by
-    /// this angle, alternately to either side, so that the samples span both joints.
-    /// Default 30.
+    /// `explore_angle_deg`: every online step turns the estimated descent direction by this
+    /// angle, to alternate sides for each finger, so that the samples span both of its
+    /// joints (the dither). 0 turns it off. Default 30.
     pub explore_angle_deg: f64,
-    /// `poor_error_fraction`: after the warm-up, a step is exploratory while the estimate's
-    /// last prediction error exceeds this fraction of the measured change. Default 0.5.
-    pub poor_error_fraction: f64,
-    /// `max_explore_retries`: an exploratory step that worsens the measure is undone and
-    /// planned again with the updated estimate, up to this many times in a row; then the
-    /// stop rule applies as to any step. Default 3.
+    /// `squeeze_dither_mm`: every online step shifts the planned contact distance (Eq. 18)
+    /// by this much, alternately in and out, on top of the force regulation, so that the
+    /// samples include the fingers' symmetric closing, which holding the distance never
+    /// samples. Scaled with the step (see `max_explore_retries`). 0 turns it off. Default 0.2.
+    pub squeeze_dither_mm: f64,
+    /// `max_explore_retries`: after the warm-up, a step that worsens the measure is undone
+    /// and planned again with the updated estimate and half the step and squeeze (a trust
+    /// region), up to this many times in a row; then the stop rule applies. Each accepted
+    /// step doubles the step again, up to `joint_step_deg`. Default 3.
     pub max_explore_retries: u32,
 }
 
@@ -109,7 +115,7 @@ impl Default for OnlineParams {
             forgetting: default_forgetting(),
             warmup_steps: default_warmup(),
             explore_angle_deg: default_explore_angle(),
-            poor_error_fraction: default_poor_error(),
+            squeeze_dither_mm: default_squeeze_dither(),
             max_explore_retries: default_explore_retries(),
         }
     }
@@ -155,7 +161,7 @@ impl QualityParams {
             forgetting: default_forgetting(),
             warmup_steps: default_warmup(),
             explore_angle_deg: default_explore_angle(),
-            poor_error_fraction: default_poor_error(),
+            squeeze_dither_mm: default_squeeze_dither(),
             max_explore_retries: default_explore_retries(),
         })
     }
@@ -183,10 +189,10 @@ impl QualityParams {
                 bad(o.explore_angle_deg, "[0", "90)"),
             ));
         }
-        if !(o.poor_error_fraction.is_finite() && o.poor_error_fraction > 0.0) {
+        if !(o.squeeze_dither_mm.is_finite() && (0.0..=5.0).contains(&o.squeeze_dither_mm)) {
             return Err((
-                "quality.poor_error_fraction",
-                format!("must be a number above 0, got {}", o.poor_error_fraction),
+                "quality.squeeze_dither_mm",
+                bad(o.squeeze_dither_mm, "[0", "5]"),
             ));
         }
         if o.warmup_steps > 1000 {
@@ -251,7 +257,7 @@ impl TryFrom<QualityFile> for QualityParams {
                 forgetting: f.forgetting,
                 warmup_steps: f.warmup_steps,
                 explore_angle_deg: f.explore_angle_deg,
-                poor_error_fraction: f.poor_error_fraction,
+                squeeze_dither_mm: f.squeeze_dither_mm,
                 max_explore_retries: f.max_explore_retries,
             },
         })
@@ -271,7 +277,7 @@ impl From<QualityParams> for QualityFile {
             forgetting: q.online.forgetting,
             warmup_steps: q.online.warmup_steps,
             explore_angle_deg: q.online.explore_angle_deg,
-            poor_error_fraction: q.online.poor_error_fraction,
+            squeeze_dither_mm: q.online.squeeze_dither_mm,
             max_explore_retries: q.online.max_explore_retries,
         }
     }

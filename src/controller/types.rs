@@ -39,8 +39,9 @@ pub enum Event {
     },
     /// A manipulation step was sensed and accepted.
     StepAccepted(StepRecord),
-    /// An exploratory step of the online gradient worsened the measure: the hand moves back
-    /// to accepted step `k`'s contacts and plans that step again with the updated estimate.
+    /// A step of the online gradient worsened the measure: the hand moves back to accepted
+    /// step `k`'s contacts and plans that step again with the updated estimate and half the
+    /// step (during the warm-up, or up to `max_explore_retries` times in a row).
     ExplorationUndone {
         /// The accepted step planned from again.
         k: u32,
@@ -106,7 +107,8 @@ pub struct QualityRecord {
     pub gradient_estimate: Option<[f64; 2]>,
     /// The same from the measure's closed form, where it has one.
     pub gradient_true: Option<[f64; 2]>,
-    /// The next step was planned as an exploratory step of the online estimator.
+    /// The next step was planned by the online estimator, with its dither (every online
+    /// step is; `false` with an analytic gradient).
     pub exploratory: bool,
 }
 
