@@ -119,7 +119,7 @@ impl RunSummary {
             _ => "n/a (no grasp)".to_owned(),
         };
         let mut s = format!(
-            "scenario {} on {} (seed {})\n  stop:   {} ({})\n  steps:  {}\n  Qc:     {}\n  object: {}\n  time:   {:.2} s\n",
+            "scenario {} on {} (seed {})\n  stop:   {}: {}\n  steps:  {}\n  Qc:     {}\n  object: {}\n  time:   {:.2} s\n",
             self.scenario,
             self.backend,
             self.seed,
