@@ -114,24 +114,45 @@ fn bench(c: &mut Criterion) {
         .unwrap_or_else(|e| panic!("{e}")),
         ..params.clone()
     };
+    let online_settled = || {
+        let mut ctl = Controller::new(online.clone()).unwrap_or_else(|e| panic!("{e}"));
+        ctl.update(&obs); // opened
+        ctl.update(&obs); // grasped -> settling
+        for i in 0..4 {
+            // Sensing ticks at joints near the timed pose: the estimator has samples, and
+            // the timed tick's step from the last one is an RLS update. (The joints used
+            // before, [30, -5, 28, -3] deg and nearby, failed the friction test at the first
+            // tick, so the bench timed a stopped controller.)
+            let t = f64::from(4 - i) * 0.3;
+            let qi = PlanarJoints::from_deg([
+                -10.727 - t,
+                34.448 + t,
+                -16.331 - 0.5 * t,
+                35.042 + 0.5 * t,
+            ]);
+            let events = ctl
+                .update(&Observation {
+                    joints: JointVector::ZERO.with_planar(qi),
+                    ..obs
+                })
+                .events;
+            assert!(
+                !events.iter().any(|e| matches!(e, Event::Stopped(_))),
+                "setup tick {i} stops: {events:?}"
+            );
+        }
+        ctl
+    };
+    // As above, the timed online tick must sense, accept and plan a step.
+    let events = online_settled().update(&obs).events;
+    assert!(
+        events.iter().any(|e| matches!(e, Event::StepAccepted(_)))
+            && !events.iter().any(|e| matches!(e, Event::Stopped(_))),
+        "the timed online tick does not accept a step: {events:?}"
+    );
     c.bench_function("controller_update_sensing_tick_online_gradient", |b| {
         b.iter_batched(
-            || {
-                let mut ctl = Controller::new(online.clone()).unwrap_or_else(|e| panic!("{e}"));
-                ctl.update(&obs); // opened
-                ctl.update(&obs); // grasped -> settling
-                for i in 0..4 {
-                    // Sensing ticks at other joints: the estimator has samples, and the
-                    // measured tick's step from the last one is an RLS update.
-                    let t = f64::from(i + 1) * 0.3;
-                    let qi = PlanarJoints::from_deg([30.0 + t, -5.0 - t, 28.0 + 0.5 * t, -3.0]);
-                    ctl.update(&Observation {
-                        joints: JointVector::ZERO.with_planar(qi),
-                        ..obs
-                    });
-                }
-                ctl
-            },
+            online_settled,
             |mut ctl| ctl.update(black_box(&obs)),
             criterion::BatchSize::SmallInput,
         )
