@@ -45,14 +45,16 @@ fn old_files_get_comfort_and_analytic() {
 #[test]
 fn good_tables_load() {
     let (text, _) = with_quality(
-        "measure = \"weighted\"\ngradient = \"online\"\nterms = { comfort = 1.0, friction_margin = 0.5 }\nforgetting = 0.8",
+        "measure = \"weighted\"\ngradient = \"online\"\nterms = { comfort = 1.0, friction_margin = 0.5 }\nforgetting = 0.85\nsqueeze_dither_mm = 0.3",
         "measure",
     );
     let s = parse_scenario(&text, Path::new("w.toml")).unwrap_or_else(|e| panic!("{e}"));
     let q = s.controller.quality;
     assert_eq!(q.measure().name(), "weighted");
     assert_eq!(q.gradient, GradientSource::Online);
-    assert_eq!(q.online.forgetting, 0.8);
+    // Not the defaults (0.8 and 0.2), so the keys are read.
+    assert_eq!(q.online.forgetting, 0.85);
+    assert_eq!(q.online.squeeze_dither_mm, 0.3);
     let (text, _) = with_quality("measure = \"joint_limit_distance\"", "measure");
     let s = parse_scenario(&text, Path::new("j.toml")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.controller.quality.gradient, GradientSource::Analytic);
