@@ -7,10 +7,10 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sdh2_testbed::emulator::{EmulatorConfig, KinematicHand, spawn};
 use sdh2_testbed::hand::JointVector;
-use sdh2_testbed::hw::dsa::Acquisition;
-use sdh2_testbed::hw::dsa_frame::{decode_frame, encode_frame_raw, encode_frame_rle};
-use sdh2_testbed::hw::dsa_link::DsaLink;
-use sdh2_testbed::hw::sdh_link::SdhLink;
+use sdh2_testbed::hw::dsa::frame::{decode_frame, encode_frame_raw, encode_frame_rle};
+use sdh2_testbed::hw::dsa::link::DsaLink;
+use sdh2_testbed::hw::dsa::packet::Acquisition;
+use sdh2_testbed::hw::sdh::link::SdhLink;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::tactile::{CELLS_PER_FRAME, TactileFrame};
 use std::hint::black_box;

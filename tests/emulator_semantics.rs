@@ -10,9 +10,9 @@ use sdh2_testbed::emulator::{
     spawn_with_factory,
 };
 use sdh2_testbed::hand::{JointLimits, JointVector};
-use sdh2_testbed::hw::sdh_binary::{BinaryCommand, BinaryRequest};
-use sdh2_testbed::hw::sdh_link::SdhLink;
-use sdh2_testbed::hw::sdh_types::AxisState;
+use sdh2_testbed::hw::sdh::binary::{BinaryCommand, BinaryRequest};
+use sdh2_testbed::hw::sdh::link::SdhLink;
+use sdh2_testbed::hw::sdh::types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::tactile::TactileFrame;
 use std::time::Duration;

@@ -3,11 +3,11 @@
 
 use proptest::prelude::*;
 use sdh2_testbed::hw::crc::{crc16, crc16_update};
-use sdh2_testbed::hw::dsa::{self, PacketParser};
-use sdh2_testbed::hw::dsa_frame::{decode_frame, encode_frame_raw, encode_frame_rle};
-use sdh2_testbed::hw::dsa_info::{ControllerInfo, MatrixInfo, SensorInfo};
-use sdh2_testbed::hw::sdh_ascii::{LineAssembler, MAX_LINE_LEN, parse_line};
-use sdh2_testbed::hw::sdh_binary::{self, BinaryCommand};
+use sdh2_testbed::hw::dsa::frame::{decode_frame, encode_frame_raw, encode_frame_rle};
+use sdh2_testbed::hw::dsa::info::{ControllerInfo, MatrixInfo, SensorInfo};
+use sdh2_testbed::hw::dsa::packet::{self, PacketParser};
+use sdh2_testbed::hw::sdh::ascii::{LineAssembler, MAX_LINE_LEN, parse_line};
+use sdh2_testbed::hw::sdh::binary::{self, BinaryCommand};
 use sdh2_testbed::tactile::{CELLS_PER_FRAME, TactileFrame};
 
 fn frame_strategy() -> impl Strategy<Value = TactileFrame> {
@@ -51,7 +51,7 @@ proptest! {
                 n += 1;
                 prop_assert!(n < 100_000);
             }
-            prop_assert!(p.buffered() <= dsa::MAX_PAYLOAD + 8, "buffered {}", p.buffered());
+            prop_assert!(p.buffered() <= packet::MAX_PAYLOAD + 8, "buffered {}", p.buffered());
         }
     }
 
@@ -61,12 +61,12 @@ proptest! {
         let noise: Vec<u8> = pre.into_iter().map(|b| if b == 0xAA { 0x55 } else { b }).collect();
         let mut p = PacketParser::new();
         p.push(&noise);
-        p.push(&dsa::encode_packet(id, &payload));
+        p.push(&packet::encode_packet(id, &payload));
         let mut got = None;
         while let Some(r) = p.next_packet() {
             if let Ok(pk) = r { got = Some(pk); }
         }
-        prop_assert_eq!(got, Some(dsa::DsaPacket { id, payload }));
+        prop_assert_eq!(got, Some(packet::DsaPacket { id, payload }));
     }
 
     #[test]
@@ -89,33 +89,33 @@ proptest! {
         let _ = ControllerInfo::decode(&bytes);
         let _ = SensorInfo::decode(&bytes);
         let _ = MatrixInfo::decode(&bytes);
-        let _ = dsa::decode_ack(&bytes);
-        let _ = dsa::decode_acquisition(&bytes);
+        let _ = packet::decode_ack(&bytes);
+        let _ = packet::decode_acquisition(&bytes);
     }
 
     #[test]
     fn binary_decoders_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..64), crc in any::<bool>()) {
-        let _ = sdh_binary::decode_request(&bytes, crc);
-        let _ = sdh_binary::decode_response(&bytes, crc);
+        let _ = binary::decode_request(&bytes, crc);
+        let _ = binary::decode_response(&bytes, crc);
     }
 
     #[test]
     fn binary_frames_round_trip(code in 0usize..11, values in prop::array::uniform7(-1000.0f32..1000.0), status in any::<u8>(), crc in any::<bool>(), getter in any::<bool>()) {
         let cmd = BinaryCommand::ALL[code];
         let params = (!getter).then_some(values);
-        let req = sdh_binary::encode_request(cmd, params.as_ref(), crc);
-        prop_assert_eq!(sdh_binary::request_len(req[1]), req.len());
-        prop_assert_eq!(sdh_binary::decode_request(&req, crc), Ok(sdh_binary::BinaryRequest { command: cmd, params }));
-        let resp = sdh_binary::encode_response(cmd, status, &values, crc);
-        prop_assert_eq!(resp.len(), sdh_binary::response_len(crc));
-        prop_assert_eq!(sdh_binary::decode_response(&resp, crc), Ok(sdh_binary::BinaryResponse { command: cmd, status, values }));
+        let req = binary::encode_request(cmd, params.as_ref(), crc);
+        prop_assert_eq!(binary::request_len(req[1]), req.len());
+        prop_assert_eq!(binary::decode_request(&req, crc), Ok(binary::BinaryRequest { command: cmd, params }));
+        let resp = binary::encode_response(cmd, status, &values, crc);
+        prop_assert_eq!(resp.len(), binary::response_len(crc));
+        prop_assert_eq!(binary::decode_response(&resp, crc), Ok(binary::BinaryResponse { command: cmd, status, values }));
     }
 
     #[test]
     fn any_single_bit_flip_breaks_a_crc_frame(values in prop::array::uniform7(-90.0f32..90.0), bit in 0usize..(34 * 8)) {
-        let mut resp = sdh_binary::encode_response(BinaryCommand::Pos, 0, &values, true);
+        let mut resp = binary::encode_response(BinaryCommand::Pos, 0, &values, true);
         resp[bit / 8] ^= 1 << (bit % 8);
-        prop_assert!(sdh_binary::decode_response(&resp, true).is_err());
+        prop_assert!(binary::decode_response(&resp, true).is_err());
     }
 
     #[test]

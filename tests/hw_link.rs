@@ -8,10 +8,10 @@ mod support;
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::emulator::{EmulatorConfig, EmulatorHandle, KinematicHand, spawn};
 use sdh2_testbed::hand::{Axis, JointVector};
-use sdh2_testbed::hw::dsa::Acquisition;
-use sdh2_testbed::hw::dsa_link::DsaLink;
-use sdh2_testbed::hw::sdh_link::SdhLink;
-use sdh2_testbed::hw::sdh_types::AxisState;
+use sdh2_testbed::hw::dsa::link::DsaLink;
+use sdh2_testbed::hw::dsa::packet::Acquisition;
+use sdh2_testbed::hw::sdh::link::SdhLink;
+use sdh2_testbed::hw::sdh::types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
 use std::time::Duration;
@@ -110,7 +110,7 @@ fn con_resets_targets_to_the_actual_pose() {
     let mut l = sdh_link(&h);
     l.set_targets(&[45.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         .unwrap_or_else(|e| panic!("{e}"));
-    l.set_controller(sdh2_testbed::hw::sdh_types::ControllerKind::Pose)
+    l.set_controller(sdh2_testbed::hw::sdh::types::ControllerKind::Pose)
         .unwrap_or_else(|e| panic!("{e}"));
     let p = l.ascii("p").unwrap_or_else(|e| panic!("{e}"));
     let v = p.vector::<7>().unwrap_or_else(|e| panic!("{e}"));

@@ -4,9 +4,9 @@
 use super::report::{CommandRecord, EmulatorReport};
 use crate::backend::HandBackend;
 use crate::hand::{JointLimits, JointVector, NUM_AXES};
-use crate::hw::sdh_ascii::codes;
-use crate::hw::sdh_binary::{BINARY_VALUES, BinaryCommand, BinaryRequest};
-use crate::hw::sdh_types::AxisState;
+use crate::hw::sdh::ascii::codes;
+use crate::hw::sdh::binary::{BINARY_VALUES, BinaryCommand, BinaryRequest};
+use crate::hw::sdh::types::AxisState;
 
 /// Firmware velocity limits reported by `vlim`, deg/s (SDHLibrary-python's virtual port).
 pub const VLIM_DEG_S: [f64; NUM_AXES] = [83.0, 140.0, 200.0, 140.0, 200.0, 140.0, 200.0];

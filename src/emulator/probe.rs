@@ -2,7 +2,7 @@
 //! addresses are printed.
 
 use super::EmulatorError;
-use crate::hw::dsa::PacketParser;
+use crate::hw::dsa::packet::PacketParser;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
@@ -15,12 +15,13 @@ pub(super) fn probe_sdh(addr: SocketAddr, deadline: Instant) -> Result<(), Emula
 
 /// A controller-info query on the tactile controller until its reply packet comes back.
 pub(super) fn probe_dsa(addr: SocketAddr, deadline: Instant) -> Result<(), EmulatorError> {
-    let query = crate::hw::dsa::encode_packet(crate::hw::dsa::ids::CONTROLLER_INFO, &[]);
+    let query =
+        crate::hw::dsa::packet::encode_packet(crate::hw::dsa::packet::ids::CONTROLLER_INFO, &[]);
     probe(addr, deadline, "tactile controller", &query, |got| {
         let mut p = PacketParser::new();
         p.push(got);
         std::iter::from_fn(|| p.next_packet())
-            .any(|r| r.is_ok_and(|pk| pk.id == crate::hw::dsa::ids::CONTROLLER_INFO))
+            .any(|r| r.is_ok_and(|pk| pk.id == crate::hw::dsa::packet::ids::CONTROLLER_INFO))
     })
 }
 

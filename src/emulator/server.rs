@@ -8,9 +8,9 @@ use super::probe::{probe_dsa, probe_sdh};
 use super::report::EmulatorReport;
 use super::tactile::{self, DsaMode, PRESENCE_QUERY, PUSH_PERIOD_S};
 use crate::backend::HandBackend;
-use crate::hw::dsa::{Acquisition, PacketParser};
-use crate::hw::sdh_ascii::{LineAssembler, codes};
-use crate::hw::sdh_binary::{self, BinaryCommand, MAX_REQUEST_LEN};
+use crate::hw::dsa::packet::{Acquisition, PacketParser};
+use crate::hw::sdh::ascii::{LineAssembler, codes};
+use crate::hw::sdh::binary::{self, BinaryCommand, MAX_REQUEST_LEN};
 use crate::hw::transport::{TcpTransport, Transport};
 use std::net::{IpAddr, SocketAddr, TcpListener};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -469,7 +469,7 @@ fn send_sdh(
     }
     let status_reply = |status: u8| match kind {
         ReplyKind::Ascii => format!("E{status}\r\n").into_bytes(),
-        ReplyKind::Binary(c) => sdh_binary::encode_response(c, status, &[0.0; 7], crc),
+        ReplyKind::Binary(c) => binary::encode_response(c, status, &[0.0; 7], crc),
     };
     let out = match action {
         FaultAction::Pass => bytes,
@@ -507,7 +507,7 @@ fn serve_sdh(s: &Shared, t: &mut dyn Transport) {
                 if bin.len() < 2 {
                     continue;
                 }
-                let total = sdh_binary::request_len(bin[1]);
+                let total = binary::request_len(bin[1]);
                 if total > MAX_REQUEST_LEN {
                     bin.clear();
                     continue;
@@ -516,18 +516,18 @@ fn serve_sdh(s: &Shared, t: &mut dyn Transport) {
                     continue;
                 }
                 let frame = std::mem::take(&mut bin);
-                let reply = match sdh_binary::decode_request(&frame, crc) {
+                let reply = match binary::decode_request(&frame, crc) {
                     Ok(req) => {
                         let (status, values) = lock(&s.sdh).handle_binary(&req);
                         Some((
                             req.command,
-                            sdh_binary::encode_response(req.command, status, &values, crc),
+                            binary::encode_response(req.command, status, &values, crc),
                         ))
                     }
                     Err(_) => BinaryCommand::from_code(frame[0]).map(|c| {
                         (
                             c,
-                            sdh_binary::encode_response(c, codes::CRC_ERROR, &[0.0; 7], crc),
+                            binary::encode_response(c, codes::CRC_ERROR, &[0.0; 7], crc),
                         )
                     }),
                 };

@@ -1,9 +1,9 @@
 //! The virtual tactile controller (DSACON32m): boot delay with `ESC[5n` noise, info
 //! queries, acknowledgements, stop / single-frame / push mode, raw and RLE frames.
 
-use crate::hw::dsa::{self, Acquisition, DsaPacket, ids};
-use crate::hw::dsa_frame::{encode_frame_raw, encode_frame_rle};
-use crate::hw::dsa_info::{ControllerInfo, MatrixInfo, SensorInfo};
+use crate::hw::dsa::frame::{encode_frame_raw, encode_frame_rle};
+use crate::hw::dsa::info::{ControllerInfo, MatrixInfo, SensorInfo};
+use crate::hw::dsa::packet::{self, Acquisition, DsaPacket, ids};
 use crate::tactile::{MATRIX_COUNT, MatrixLayout, TEXEL_MM, TactileFrame};
 
 /// The VT100 "test presence" query the controller sends while booting.
@@ -94,15 +94,15 @@ pub fn frame_packet(frame: &TactileFrame, rle: bool) -> Vec<u8> {
     } else {
         encode_frame_raw(frame)
     };
-    dsa::encode_packet(ids::FRAME, &payload)
+    packet::encode_packet(ids::FRAME, &payload)
 }
 
 /// Reply to one request packet; updates the acquisition mode. `ack_error` replaces the ack's
 /// error code (fault injection). Returns `None` for packets the device does not answer.
 pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Option<Vec<u8>> {
-    let ack = |id: u8| Some(dsa::encode_packet(id, &dsa::encode_ack(ack_error)));
+    let ack = |id: u8| Some(packet::encode_packet(id, &packet::encode_ack(ack_error)));
     match p.id {
-        ids::CONTROLLER_INFO => Some(dsa::encode_packet(p.id, &controller_info().encode())),
+        ids::CONTROLLER_INFO => Some(packet::encode_packet(p.id, &controller_info().encode())),
         ids::SENSOR_INFO => {
             let s = SensorInfo {
                 nb_matrices: MATRIX_COUNT as u16,
@@ -110,7 +110,7 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
                 hw_revision: 1,
                 ..Default::default()
             };
-            Some(dsa::encode_packet(p.id, &s.encode()))
+            Some(packet::encode_packet(p.id, &s.encode()))
         }
         ids::MATRIX_INFO => {
             let m = p
@@ -118,8 +118,8 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
                 .first()
                 .and_then(|&i| MatrixLayout::of(usize::from(i)));
             match m {
-                Some(m) => Some(dsa::encode_packet(p.id, &matrix_info(&m).encode())),
-                None => Some(dsa::encode_packet(
+                Some(m) => Some(packet::encode_packet(p.id, &matrix_info(&m).encode())),
+                None => Some(packet::encode_packet(
                     p.id,
                     &MatrixInfo {
                         error_code: 26,
@@ -134,20 +134,20 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
                 .payload
                 .get(1)
                 .and_then(|&i| MatrixLayout::of(usize::from(i)));
-            let mut out = dsa::encode_ack(if m.is_some() { ack_error } else { 26 });
+            let mut out = packet::encode_ack(if m.is_some() { ack_error } else { 26 });
             if let Some(m) = m {
                 out.extend(static_mask(&m));
             }
-            Some(dsa::encode_packet(p.id, &out))
+            Some(packet::encode_packet(p.id, &out))
         }
-        ids::ACQUISITION => match dsa::decode_acquisition(&p.payload) {
+        ids::ACQUISITION => match packet::decode_acquisition(&p.payload) {
             Ok((m, rle)) => {
                 if ack_error == 0 {
                     *mode = DsaMode { mode: m, rle };
                 }
                 ack(p.id)
             }
-            Err(_) => Some(dsa::encode_packet(p.id, &dsa::encode_ack(5))),
+            Err(_) => Some(packet::encode_packet(p.id, &packet::encode_ack(5))),
         },
         ids::SET_SENSITIVITY | ids::SET_THRESHOLD => {
             // Persistent writes never get a reply (firmware bug, gotcha 11).
@@ -158,26 +158,26 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
             }
         }
         ids::GET_SENSITIVITY => {
-            let mut out = dsa::encode_ack(ack_error);
+            let mut out = packet::encode_ack(ack_error);
             out.push(0b10);
             out.extend_from_slice(&0.5f32.to_le_bytes());
             out.extend_from_slice(&0.5f32.to_le_bytes());
-            Some(dsa::encode_packet(p.id, &out))
+            Some(packet::encode_packet(p.id, &out))
         }
         ids::GET_THRESHOLD => {
             let distal = p.payload.first().is_some_and(|m| m % 2 == 1);
-            let mut out = dsa::encode_ack(ack_error);
+            let mut out = packet::encode_ack(ack_error);
             out.extend_from_slice(&(if distal { 300u16 } else { 150 }).to_le_bytes());
-            Some(dsa::encode_packet(p.id, &out))
+            Some(packet::encode_packet(p.id, &out))
         }
-        other => Some(dsa::encode_packet(other, &dsa::encode_ack(4))),
+        other => Some(packet::encode_packet(other, &packet::encode_ack(4))),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hw::dsa::PacketParser;
+    use crate::hw::dsa::packet::PacketParser;
 
     #[test]
     fn distal_mask_has_68_active_cells() {
@@ -193,7 +193,7 @@ mod tests {
         let mut mode = DsaMode::default();
         let req = DsaPacket {
             id: ids::ACQUISITION,
-            payload: dsa::encode_acquisition(Acquisition::Push { framerate: 30 }, true),
+            payload: packet::encode_acquisition(Acquisition::Push { framerate: 30 }, true),
         };
         let reply = handle_packet(&req, &mut mode, 0).unwrap_or_default();
         assert_eq!(

@@ -1,11 +1,11 @@
 //! `Sdh2Hand`: the real SDH2 (or the virtual one) behind the [`HandBackend`] trait.
 
-use super::dsa::Acquisition;
-use super::dsa_link::{DsaInfo, DsaLink, DsaStats};
+use super::dsa::link::{DsaInfo, DsaLink, DsaStats};
+use super::dsa::packet::Acquisition;
 use super::link_error::LinkError;
 use super::options::{Connection, HardwareArgs, HardwareConfig, Sdh2Settings};
-use super::sdh_link::{LinkStats, SdhLink};
-use super::sdh_types::{AxisState, ControllerKind, VelocityProfile};
+use super::sdh::link::{LinkStats, SdhLink};
+use super::sdh::types::{AxisState, ControllerKind, VelocityProfile};
 use super::transport::{SerialTransport, TcpTransport, Transport, TransportError};
 use crate::backend::{BackendError, HandBackend, SafetyError};
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
@@ -309,7 +309,7 @@ fn shutdown_joints(sdh: &mut SdhLink) -> Result<(), LinkError> {
         Ok(()) => Ok(()),
         Err(_) => sdh.reopen().and_then(|()| once(sdh)),
     };
-    sdh.set_attempts(super::sdh_link::ATTEMPTS);
+    sdh.set_attempts(super::sdh::link::ATTEMPTS);
     result
 }
 

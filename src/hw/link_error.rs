@@ -27,7 +27,7 @@ pub enum LinkError {
         detail: String,
     },
     /// The controller answered with an error code.
-    #[error("error {code} ({name}) in reply to `{command}`", name = super::sdh_ascii::error_name(*code))]
+    #[error("error {code} ({name}) in reply to `{command}`", name = super::sdh::ascii::error_name(*code))]
     Device {
         /// The command.
         command: String,
@@ -60,7 +60,7 @@ impl LinkError {
                 device,
                 command,
                 code,
-                name: super::sdh_ascii::error_name(code),
+                name: super::sdh::ascii::error_name(code),
             },
             other => BackendError::Communication {
                 device,

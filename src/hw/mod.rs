@@ -1,18 +1,24 @@
 //! The real SDH2: transports, pure protocol codecs, typed link layers, and [`Sdh2Hand`],
 //! the hardware implementation of the backend trait.
 //!
-//! Layers, bottom up (fact sheet `sdh2-hardware.md`):
-//! - [`transport`]: bytes with read timeouts: RS232 (115200 8N1, raw, no flow control), TCP
-//!   (TCP_NODELAY), pseudo-terminals. SDH binary frames carry a CRC on serial links only.
-//! - pure codecs: [`crc`], [`sdh_ascii`], [`sdh_binary`], [`dsa`] (packets), [`dsa_frame`]
-//!   (raw/RLE frames), [`dsa_info`]; no I/O, property-tested on arbitrary bytes.
-//! - [`sdh_link`], [`dsa_link`]: typed commands with timeouts, 3 attempts and re-sync, frame
-//!   interleaving in push mode, newest-frame draining, tactile reconnect.
-//! - [`backend`]: [`Sdh2Hand`] (connect sequence, `tpap` + `m` per cycle, stop + power off on
-//!   `stop()` and on drop). Time is the device's: `advance` also waits for the tactile
-//!   controller's clock (frame timestamps), and a cycle whose joints read still gets a frame
-//!   captured after they were read, so a lagging device slows the loop instead of changing
-//!   what the controller sees.
+//! Two rooms, one per controller in the hand, over shared parts (fact sheet `sdh2-hardware.md`):
+//! - [`sdh`]: the joint controller: [`sdh::ascii`] lines, [`sdh::binary`] frames,
+//!   [`sdh::types`] (axis states, controller kinds, velocity profiles) and [`sdh::link`].
+//! - [`dsa`]: the DSACON32m tactile controller: [`dsa::packet`] framing, [`dsa::frame`]
+//!   (raw/RLE frames), [`dsa::info`] and [`dsa::link`].
+//! - shared: [`transport`] (bytes with read timeouts: RS232 (115200 8N1, raw, no flow
+//!   control), TCP (TCP_NODELAY), pseudo-terminals; SDH binary frames carry a CRC on serial
+//!   links only), [`crc`] and [`link_error`].
+//!
+//! Layers, bottom up: transport; pure codecs (`crc`, `sdh::ascii`, `sdh::binary`,
+//! `dsa::packet`, `dsa::frame`, `dsa::info`; no I/O, property-tested on arbitrary bytes); the
+//! links `sdh::link` and `dsa::link` (typed commands with timeouts, 3 attempts and re-sync,
+//! frame interleaving in push mode, newest-frame draining, tactile reconnect); then
+//! [`backend`]: [`Sdh2Hand`] (connect sequence, `tpap` + `m` per cycle, stop + power off on
+//! `stop()` and on drop). Time is the device's: `advance` also waits for the tactile
+//! controller's clock (frame timestamps), and a cycle whose joints read still gets a frame
+//! captured after they were read, so a lagging device slows the loop instead of changing
+//! what the controller sees.
 //!
 //! On the real hand: `sdh2 run SCENARIO --backend sdh2 --port /dev/ttyUSB0 --tactile-port
 //! /dev/ttyUSB1` (RS232) or `--tcp 192.168.1.42` (Ethernet; `--sdh-port 23 --dsa-port 13000`
@@ -22,15 +28,9 @@
 pub mod backend;
 pub mod crc;
 pub mod dsa;
-pub mod dsa_frame;
-pub mod dsa_info;
-pub mod dsa_link;
 pub mod link_error;
 pub mod options;
-pub mod sdh_ascii;
-pub mod sdh_binary;
-pub mod sdh_link;
-pub mod sdh_types;
+pub mod sdh;
 pub mod transport;
 
 pub use backend::Sdh2Hand;

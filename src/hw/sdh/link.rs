@@ -1,11 +1,11 @@
 //! The typed SDH joint-controller link: ASCII and binary commands over any [`Transport`],
 //! with timeouts, retries (3 attempts, re-syncing in between) and the connect sequence.
 
-use super::link_error::LinkError;
-use super::sdh_ascii::{self, AsciiReply, LineAssembler, SdhAsciiError, SdhLine};
-use super::sdh_binary::{self, BINARY_VALUES, BinaryCommand};
-use super::sdh_types::{AxisState, ControllerKind, VelocityProfile};
-use super::transport::Transport;
+use super::ascii::{self, AsciiReply, LineAssembler, SdhAsciiError, SdhLine};
+use super::binary::{self, BINARY_VALUES, BinaryCommand};
+use super::types::{AxisState, ControllerKind, VelocityProfile};
+use crate::hw::link_error::LinkError;
+use crate::hw::transport::Transport;
 use std::time::{Duration, Instant};
 
 /// Attempts per command (the library retries up to 3 times).
@@ -201,12 +201,12 @@ impl SdhLink {
     fn ascii_once(&mut self, cmd: &str) -> Result<AsciiReply, LinkError> {
         self.rx.clear();
         self.lines.clear();
-        self.transport.write_all(&sdh_ascii::encode_command(cmd))?;
+        self.transport.write_all(&ascii::encode_command(cmd))?;
         let deadline = Instant::now() + self.timeout;
         let name = command_name(cmd);
         loop {
             let line = self.read_line(deadline, cmd)?;
-            let parsed = match sdh_ascii::parse_line(&line) {
+            let parsed = match ascii::parse_line(&line) {
                 Ok(p) => p,
                 // The form of the reply to `stop` is not documented: any plain line will do.
                 Err(SdhAsciiError::NotAReply { line }) if name == "stop" => {
@@ -267,11 +267,10 @@ impl SdhLink {
         self.rx.clear();
         self.lines.clear();
         self.transport
-            .write_all(&sdh_binary::encode_request(command, params, self.crc))?;
+            .write_all(&binary::encode_request(command, params, self.crc))?;
         let deadline = Instant::now() + self.timeout;
-        let bytes =
-            self.read_exact(sdh_binary::response_len(self.crc), deadline, command.name())?;
-        let r = sdh_binary::decode_response(&bytes, self.crc).map_err(|e| LinkError::Protocol {
+        let bytes = self.read_exact(binary::response_len(self.crc), deadline, command.name())?;
+        let r = binary::decode_response(&bytes, self.crc).map_err(|e| LinkError::Protocol {
             command: command.name().into(),
             detail: e.to_string(),
         })?;

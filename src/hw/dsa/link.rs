@@ -1,11 +1,11 @@
 //! The typed DSACON32m link: boot wait, stop/flush/info queries, acquisition modes, and
 //! push-mode reading that always keeps only the newest frame.
 
-use super::dsa::{self, Acquisition, DsaError, DsaPacket, PacketParser, ids};
-use super::dsa_frame::decode_frame;
-use super::dsa_info::{ControllerInfo, MatrixInfo, SensorInfo};
-use super::link_error::LinkError;
-use super::transport::Transport;
+use super::frame::decode_frame;
+use super::info::{ControllerInfo, MatrixInfo, SensorInfo};
+use super::packet::{self, Acquisition, DsaError, DsaPacket, PacketParser, ids};
+use crate::hw::link_error::LinkError;
+use crate::hw::transport::Transport;
 use crate::tactile::TactileFrame;
 use std::time::{Duration, Instant};
 
@@ -67,7 +67,7 @@ impl DsaLink {
             stats: DsaStats::default(),
         };
         let boot_deadline = Instant::now() + boot_wait;
-        let stop = dsa::encode_acquisition(Acquisition::Stop, false);
+        let stop = packet::encode_acquisition(Acquisition::Stop, false);
         loop {
             let attempt_timeout = STOP_TIMEOUT.min(timeout.max(Duration::from_millis(200)));
             match link
@@ -108,7 +108,7 @@ impl DsaLink {
         self.latest = None;
         self.fresh = false;
         self.consecutive_errors = 0;
-        let stop = dsa::encode_acquisition(Acquisition::Stop, rle);
+        let stop = packet::encode_acquisition(Acquisition::Stop, rle);
         let p = self.request(ids::ACQUISITION, &stop, self.timeout)?;
         check_ack("stop", &p)?;
         self.flush(Duration::from_millis(50))?;
@@ -198,7 +198,8 @@ impl DsaLink {
         timeout: Duration,
     ) -> Result<Vec<u8>, LinkError> {
         let what = format!("DSA packet 0x{id:02x}");
-        self.transport.write_all(&dsa::encode_packet(id, payload))?;
+        self.transport
+            .write_all(&packet::encode_packet(id, payload))?;
         let deadline = Instant::now() + timeout;
         let p = self.next_reply(deadline, &what)?;
         if p.id != id {
@@ -214,7 +215,7 @@ impl DsaLink {
     pub fn set_acquisition(&mut self, mode: Acquisition, rle: bool) -> Result<(), LinkError> {
         let p = self.request(
             ids::ACQUISITION,
-            &dsa::encode_acquisition(mode, rle),
+            &packet::encode_acquisition(mode, rle),
             self.timeout,
         )?;
         check_ack("set acquisition", &p)
@@ -318,7 +319,7 @@ fn protocol(what: &str, e: DsaError) -> LinkError {
 }
 
 fn check_ack(what: &str, payload: &[u8]) -> Result<(), LinkError> {
-    match dsa::decode_ack(payload).map_err(|e| protocol(what, e))? {
+    match packet::decode_ack(payload).map_err(|e| protocol(what, e))? {
         0 => Ok(()),
         code => Err(LinkError::Device {
             command: what.into(),

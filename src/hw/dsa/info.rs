@@ -1,6 +1,6 @@
 //! DSACON32m info structures (fact sheet 3.3), packed little-endian.
 
-use super::dsa::DsaError;
+use super::packet::DsaError;
 
 /// Bytes the device sends for the controller info (the struct has 19; the last is dropped).
 pub const CONTROLLER_INFO_LEN: usize = 18;

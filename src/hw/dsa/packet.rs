@@ -1,7 +1,7 @@
 //! DSACON32m packet framing (fact sheet 3.1): preamble `AA AA AA`, id, u16 LE size, payload,
 //! CRC16 (only when size > 0). An incremental parser with preamble search and bounded memory.
 
-use super::crc::crc16;
+use crate::hw::crc::crc16;
 use thiserror::Error;
 
 /// The three preamble bytes.

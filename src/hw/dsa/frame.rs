@@ -135,7 +135,7 @@ pub fn encode_frame_rle(frame: &TactileFrame) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hw::dsa::{encode_packet, ids};
+    use crate::hw::dsa::packet::{encode_packet, ids};
 
     #[test]
     fn sizes_match_the_fact_sheet() {

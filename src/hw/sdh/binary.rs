@@ -4,7 +4,7 @@
 //! then the CRC (RS232). Response: `cmd, nb_data_bytes, nb_valid, status`, 7 x f32 LE, then
 //! the CRC (RS232): 34 bytes with CRC, 32 without.
 
-use super::crc::crc16;
+use crate::hw::crc::crc16;
 use thiserror::Error;
 
 /// Number of f32 values in a binary frame.
