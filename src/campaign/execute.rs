@@ -8,7 +8,7 @@ use super::sample::{format_value, plan_run};
 use super::spec::Campaign;
 use crate::backend::HandBackend;
 use crate::runner::{NoObserver, RunSummary, run};
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, Unmet};
 use crate::tactile::ContactExtraction;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -89,7 +89,9 @@ pub fn execute_run(c: &Campaign, index: u64, factory: &dyn BackendFactory) -> (R
                 match outcome {
                     Ok(Ok(outcome)) => {
                         let s = RunSummary::new(&scenario, factory.name(), plan.seed, &outcome);
-                        row.failure = one_line(&s.failures.join("; "));
+                        let sentences: Vec<String> =
+                            s.failures.iter().map(Unmet::to_string).collect();
+                        row.failure = one_line(&sentences.join("; "));
                         row.result = Some(RunResult {
                             stop_reason: s.stop_reason,
                             object_dropped: s.object_dropped,
@@ -106,6 +108,7 @@ pub fn execute_run(c: &Campaign, index: u64, factory: &dyn BackendFactory) -> (R
                                 finals: outcome.records.last().map(|r| r.quality.measures),
                             },
                             sim_time_s: s.sim_time_s,
+                            unmet: s.failures.clone(),
                             first_event: (!s.expected_met)
                                 .then(|| {
                                     let p = &scenario.controller;

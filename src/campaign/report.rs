@@ -3,6 +3,7 @@
 //! shards reports exactly what one unsharded run reports).
 
 use super::row::{RunRow, RunStatus};
+use crate::scenario::Unmet;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -133,29 +134,42 @@ pub struct Report {
     pub throughput: Throughput,
 }
 
-/// What a failure sentence is about, for counting: its first clause (up to a comma, colon
-/// or parenthesis) with every number written as `#` ("stopped on `contact_lost`",
-/// "Qc fell by #%", "# steps accepted").
-pub fn failure_kind(sentence: &str) -> String {
-    let clause = sentence
-        .split([',', ':', '('])
-        .next()
-        .unwrap_or(sentence)
-        .trim();
-    let mut out = String::new();
-    let mut in_number = false;
-    for c in clause.chars() {
-        if c.is_ascii_digit() || (in_number && c == '.') {
-            if !in_number {
-                out.push('#');
-            }
-            in_number = true;
+/// What an unmet expectation is about, for counting: the first clause of its sentence with
+/// every number written as `#` ("stopped on `contact_lost`", "Qc fell by #%",
+/// "# steps accepted").
+pub fn failure_kind(u: &Unmet) -> String {
+    let shown = |m: &str| if m == "comfort" { "Qc" } else { m }.to_owned();
+    // A percentage as its sentence prints it, its digits written as `#` ("-#", "inf").
+    let percent = |fraction: &f64| {
+        let text = format!("{:.1}", 100.0 * fraction);
+        let digits = text.trim_start_matches('-');
+        let sign = &text[..text.len() - digits.len()];
+        if digits.starts_with(|c: char| c.is_ascii_digit()) {
+            format!("{sign}#")
         } else {
-            in_number = false;
-            out.push(c);
+            text
         }
+    };
+    match u {
+        Unmet::StopReason { got, .. } => format!("stopped on `{got}`"),
+        Unmet::ObjectState { dropped: true } => "the object was dropped".to_owned(),
+        Unmet::ObjectState { dropped: false } => "the object was held".to_owned(),
+        Unmet::TooFewSteps { .. } | Unmet::TooManySteps { .. } => "# steps accepted".to_owned(),
+        Unmet::QualityRose { measure, .. } => {
+            format!("{} rose over accepted steps at step #", shown(measure))
+        }
+        Unmet::QualityImprovedTooLittle {
+            measure, fraction, ..
+        } => format!("{} improved by {}%", shown(measure), percent(fraction)),
+        Unmet::NoQualityToJudge { measure } => format!(
+            "no positive {} value at step # to judge its improvement",
+            shown(measure)
+        ),
+        Unmet::QcDroppedTooLittle { fraction, .. } => format!("Qc fell by {}%", percent(fraction)),
+        Unmet::NoQc => "no Qc values to judge the Qc drop".to_owned(),
+        Unmet::JointsNotCloserToZero { .. } => "joints did not end closer to #".to_owned(),
+        Unmet::NoJoints => "no joint values to judge".to_owned(),
     }
-    out
 }
 
 impl Report {
@@ -201,8 +215,8 @@ impl Report {
                 drops.push(d);
             }
             if !res.expected_met {
-                for f in r.failure.split("; ").filter(|f| !f.is_empty()) {
-                    *failure_kinds.entry(failure_kind(f)).or_insert(0) += 1;
+                for u in &res.unmet {
+                    *failure_kinds.entry(failure_kind(u)).or_insert(0) += 1;
                 }
             }
         }
@@ -389,19 +403,96 @@ mod tests {
         assert_eq!(quantile(&[], 0.5), None);
     }
 
+    /// The kinds counted before the sentences were typed: the sentence's first clause (up to
+    /// a comma, colon or parenthesis) with every number written as `#`.
+    fn kind_of_sentence(sentence: &str) -> String {
+        let clause = sentence
+            .split([',', ':', '('])
+            .next()
+            .unwrap_or(sentence)
+            .trim();
+        let mut out = String::new();
+        let mut in_number = false;
+        for c in clause.chars() {
+            if c.is_ascii_digit() || (in_number && c == '.') {
+                if !in_number {
+                    out.push('#');
+                }
+                in_number = true;
+            } else {
+                in_number = false;
+                out.push(c);
+            }
+        }
+        out
+    }
+
     #[test]
     fn failure_kinds_drop_the_numbers() {
-        assert_eq!(
-            failure_kind("Qc fell by 12.0% (0.04 -> 0.035), expected at least 75.0%"),
-            "Qc fell by #%"
-        );
-        assert_eq!(
-            failure_kind("stopped on `contact_lost`, expected one of: a, b"),
-            "stopped on `contact_lost`"
-        );
-        assert_eq!(
-            failure_kind("12 steps accepted, expected at least 15"),
-            "# steps accepted"
-        );
+        let fell = Unmet::QcDroppedTooLittle {
+            fraction: 0.12,
+            initial: 0.04,
+            last: 0.035,
+            min: 0.75,
+        };
+        assert_eq!(failure_kind(&fell), "Qc fell by #%");
+        let stop = Unmet::StopReason {
+            got: "contact_lost".into(),
+            expected: vec!["a".into(), "b".into()],
+        };
+        assert_eq!(failure_kind(&stop), "stopped on `contact_lost`");
+        let few = Unmet::TooFewSteps { steps: 12, min: 15 };
+        assert_eq!(failure_kind(&few), "# steps accepted");
+    }
+
+    #[test]
+    fn every_kind_is_the_first_clause_of_its_sentence_without_numbers() {
+        let mut all = crate::scenario::unmet_examples();
+        for r in crate::controller::StopReason::NAMES {
+            all.push(Unmet::StopReason {
+                got: r.to_owned(),
+                expected: vec!["time_limit".into()],
+            });
+        }
+        for m in [
+            "comfort",
+            "friction_margin",
+            "manipulability",
+            "joint_limit_distance",
+            "weighted",
+        ] {
+            all.push(Unmet::QualityRose {
+                measure: m.into(),
+                step: 3,
+                from: 0.5,
+                to: 0.6,
+            });
+            all.push(Unmet::NoQualityToJudge { measure: m.into() });
+            all.push(Unmet::QualityImprovedTooLittle {
+                measure: m.into(),
+                fraction: -0.25,
+                initial: 0.4,
+                last: 0.5,
+                min: 0.1,
+            });
+        }
+        for fraction in [-0.125, -1e-4, -0.0, 0.0, 0.5, f64::NEG_INFINITY, f64::NAN] {
+            all.push(Unmet::QcDroppedTooLittle {
+                fraction,
+                initial: 0.08,
+                last: 0.09,
+                min: 0.75,
+            });
+            all.push(Unmet::QualityImprovedTooLittle {
+                measure: "weighted".into(),
+                fraction,
+                initial: 0.4,
+                last: 0.5,
+                min: 0.1,
+            });
+        }
+        for u in &all {
+            assert_eq!(failure_kind(u), kind_of_sentence(&u.to_string()), "{u:?}");
+        }
     }
 }

@@ -2,6 +2,7 @@
 //! shards, resumed campaigns and merges read back exactly (numbers round-trip bit for bit).
 
 use super::explain::{FirstEvent, FirstEventKind};
+use crate::scenario::Unmet;
 use crate::tactile::Imperfection;
 use std::io::{Read, Write};
 use std::path::Path;
@@ -52,6 +53,8 @@ pub struct RunResult {
     pub quality: QualityOutcome,
     /// Backend time of the run, s.
     pub sim_time_s: f64,
+    /// The expectations the run did not meet (the `failure` column's sentences).
+    pub unmet: Vec<Unmet>,
     /// For an unmet run, the first event that went wrong (`first_event_*` columns).
     pub first_event: Option<FirstEvent>,
 }
@@ -328,6 +331,14 @@ fn parse_row(rec: &csv::StringRecord, n_values: usize) -> Result<RunRow, String>
                 finals: (have == 4).then_some(finals),
             },
             sim_time_s: num(o + 15, "sim_time_s")?.unwrap_or(0.0),
+            unmet: get(o + 17)
+                .split("; ")
+                .filter(|f| !f.is_empty())
+                .map(|f| {
+                    Unmet::parse(f)
+                        .ok_or_else(|| format!("failure `{f}` is not an unmet expectation"))
+                })
+                .collect::<Result<_, _>>()?,
             first_event: parse_first_event(rec, o + 18)?,
         })
     } else {
@@ -472,6 +483,7 @@ mod tests {
                     finals: Some([0.04, 1.0 / 7.0, 0.1 + 0.2, 0.25]),
                 },
                 sim_time_s: 25.05,
+                unmet: Vec::new(),
                 first_event: None,
             }),
             wall_s: 0.5,
@@ -491,6 +503,9 @@ mod tests {
         let mut unmet = row(2);
         if let Some(r) = unmet.result.as_mut() {
             r.expected_met = false;
+            r.unmet = crate::scenario::unmet_examples();
+            let sentences: Vec<String> = r.unmet.iter().map(Unmet::to_string).collect();
+            unmet.failure = sentences.join("; ");
             r.first_event = Some(FirstEvent {
                 step: 4,
                 kind: FirstEventKind::ForceBelowBand,

@@ -206,6 +206,7 @@ mod tests {
                 qc: None,
                 quality: Default::default(),
                 sim_time_s: 1.0,
+                unmet: Vec::new(),
                 first_event: None,
             }),
             wall_s: 0.0,

@@ -2,7 +2,7 @@
 
 use super::run_loop::RunOutcome;
 use crate::grasp::BaseMeasure;
-use crate::scenario::{ExpectationCheck, QualitySeries, Scenario, check_expectation};
+use crate::scenario::{ExpectationCheck, QualitySeries, Scenario, Unmet, check_expectation};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -50,8 +50,8 @@ pub struct RunSummary {
     pub sim_time_s: f64,
     /// Whether the scenario's expected outcome was met.
     pub expected_met: bool,
-    /// The expectations that were not met.
-    pub failures: Vec<String>,
+    /// The expectations that were not met (each written as its sentence).
+    pub failures: Vec<Unmet>,
     /// Scripted events that fired.
     pub events: Vec<String>,
     /// Warnings raised during the run.
@@ -106,7 +106,7 @@ impl RunSummary {
             commanded_distance_mm: r.iter().map(|s| s.commanded_distance_mm).collect(),
             sim_time_s: outcome.time_s,
             expected_met: check.met(),
-            failures: check.failures,
+            failures: check.unmet,
             events: outcome.fired.clone(),
             warnings: outcome.warnings.clone(),
         }

@@ -4,7 +4,9 @@ mod expect;
 mod load;
 mod schema;
 
-pub use expect::{ExpectationCheck, QualitySeries, check_expectation};
+#[cfg(test)]
+pub(crate) use expect::unmet_examples;
+pub use expect::{ExpectationCheck, QualitySeries, Unmet, check_expectation};
 pub(crate) use load::locate;
 pub use load::{ScenarioError, parse_scenario, scenario_from_table};
 pub use schema::{
