@@ -450,7 +450,7 @@ mod tests {
         let mut all = crate::scenario::unmet_examples();
         for r in crate::controller::StopReason::NAMES {
             all.push(Unmet::StopReason {
-                got: r.to_owned(),
+                got: (*r).to_owned(),
                 expected: vec!["time_limit".into()],
             });
         }

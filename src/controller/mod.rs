@@ -17,4 +17,4 @@ pub use plan::{
     ForceAction, StepInput, StepPlan, alternating_independent, plan_step, plan_step_along,
 };
 pub use quality::{GradientSource, MeasureKind, OnlineParams, QualityParams};
-pub use types::{Command, Event, Observation, QualityRecord, StepRecord, StopReason};
+pub use types::{Command, Event, Observation, QualityRecord, StepRecord, StopKind, StopReason};

@@ -117,8 +117,27 @@ impl StepRecord {
     }
 }
 
-/// Why the controller stopped. Every stop has one.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Why the controller stopped. Every stop has one. [`StopKind`] is the same list without
+/// the data; its snake_case names are those of scenario files and summaries.
+#[derive(Debug, Clone, Copy, PartialEq, strum::EnumDiscriminants)]
+#[strum_discriminants(
+    name(StopKind),
+    // The generated enum's documentation is StopReason's (one line above).
+    allow(missing_docs),
+    derive(
+        Hash,
+        PartialOrd,
+        Ord,
+        Serialize,
+        serde::Deserialize,
+        strum::EnumIter,
+        strum::EnumString,
+        strum::IntoStaticStr,
+        strum::VariantNames
+    ),
+    serde(rename_all = "snake_case"),
+    strum(serialize_all = "snake_case")
+)]
 pub enum StopReason {
     /// The driving quality measure (Qc by default) rose over the previous step; the fingers
     /// were moved back to the previous contacts.
@@ -172,29 +191,11 @@ pub enum StopReason {
 impl StopReason {
     /// Stable snake_case name, as used in scenario files and summaries.
     pub fn name(&self) -> &'static str {
-        match self {
-            StopReason::QualityWorsened { .. } => "quality_worsened",
-            StopReason::FrictionLimit { .. } => "friction_limit",
-            StopReason::UnreachableContact { .. } => "unreachable_contact",
-            StopReason::FollowerStepTooLarge { .. } => "follower_step_too_large",
-            StopReason::ContactLost { .. } => "contact_lost",
-            StopReason::StepLimit { .. } => "step_limit",
-            StopReason::StopRequested => "stop_requested",
-            StopReason::GraspFailed => "grasp_failed",
-        }
+        StopKind::from(self).into()
     }
 
-    /// All names, for validating scenario files.
-    pub const NAMES: [&'static str; 8] = [
-        "quality_worsened",
-        "friction_limit",
-        "unreachable_contact",
-        "follower_step_too_large",
-        "contact_lost",
-        "step_limit",
-        "stop_requested",
-        "grasp_failed",
-    ];
+    /// All names, for validating scenario files (those of [`StopKind`], in variant order).
+    pub const NAMES: &'static [&'static str] = <StopKind as strum::VariantNames>::VARIANTS;
 }
 
 impl fmt::Display for StopReason {
@@ -246,4 +247,63 @@ impl fmt::Display for StopReason {
 /// Degrees of a planar joint vector.
 pub(crate) fn deg4(q: &PlanarJoints) -> [f64; 4] {
     q.to_deg()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strum::IntoEnumIterator;
+
+    #[test]
+    fn stop_names_round_trip_through_strum_and_serde() {
+        let kinds: Vec<StopKind> = StopKind::iter().collect();
+        assert_eq!(kinds.len(), StopReason::NAMES.len());
+        for (k, name) in kinds.iter().zip(StopReason::NAMES) {
+            assert_eq!(<&str>::from(*k), *name);
+            assert_eq!(name.parse::<StopKind>().ok(), Some(*k));
+            let json = serde_json::to_string(k).unwrap_or_default();
+            assert_eq!(json, format!("\"{name}\""));
+            assert_eq!(serde_json::from_str::<StopKind>(&json).ok(), Some(*k));
+        }
+        assert_eq!("time_limit".parse::<StopKind>().ok(), None);
+    }
+
+    #[test]
+    fn stop_names_are_those_of_scenario_files() {
+        let reasons = [
+            StopReason::QualityWorsened {
+                previous_qc: 0.1,
+                qc: 0.2,
+                measure: "comfort",
+            },
+            StopReason::FrictionLimit {
+                beta1_deg: 1.0,
+                beta2_deg: 2.0,
+                alpha_deg: 3.0,
+            },
+            StopReason::UnreachableContact { finger: Finger::F1 },
+            StopReason::FollowerStepTooLarge {
+                finger: Finger::F2,
+                step_deg: 3.0,
+                max_deg: 2.0,
+            },
+            StopReason::ContactLost { finger: Finger::F1 },
+            StopReason::StepLimit { steps: 4 },
+            StopReason::StopRequested,
+            StopReason::GraspFailed,
+        ];
+        let names: Vec<&str> = reasons.iter().map(StopReason::name).collect();
+        let expected = [
+            "quality_worsened",
+            "friction_limit",
+            "unreachable_contact",
+            "follower_step_too_large",
+            "contact_lost",
+            "step_limit",
+            "stop_requested",
+            "grasp_failed",
+        ];
+        assert_eq!(names, expected);
+        assert_eq!(StopReason::NAMES, expected);
+    }
 }

@@ -11,5 +11,5 @@ pub(crate) use load::locate;
 pub use load::{ScenarioError, parse_scenario, scenario_from_table};
 pub use schema::{
     Action, ControlOptions, Expectation, HardwareCalibration, SETTABLE_PARAMS, Scenario,
-    ScriptedEvent, Trigger, WorldSpec, set_controller_param,
+    ScriptedEvent, SettableParam, Trigger, WorldSpec, set_controller_param,
 };

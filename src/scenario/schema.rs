@@ -187,33 +187,129 @@ pub struct ScriptedEvent {
     pub action: Action,
 }
 
-/// Names a `set_param` event may change, and how to set them.
+/// A numeric controller parameter that a `set_param` event may change; its snake_case name
+/// is the field's name in the `[controller]` table.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    strum::EnumIter,
+    strum::EnumString,
+    strum::IntoStaticStr,
+    strum::VariantNames,
+)]
+#[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
+pub enum SettableParam {
+    /// `desired_force_n`.
+    DesiredForceN,
+    /// `min_force_n`.
+    MinForceN,
+    /// `max_force_n`.
+    MaxForceN,
+    /// `lambda_mm`.
+    LambdaMm,
+    /// `joint_step_deg`.
+    JointStepDeg,
+    /// `mu`.
+    Mu,
+    /// `max_follower_step_deg`.
+    MaxFollowerStepDeg,
+    /// `qc_tolerance`.
+    QcTolerance,
+    /// `contact_min_force_n`.
+    ContactMinForceN,
+}
+
+impl SettableParam {
+    /// The field of `p` this parameter names.
+    pub fn slot(self, p: &mut ControllerParams) -> &mut f64 {
+        match self {
+            SettableParam::DesiredForceN => &mut p.desired_force_n,
+            SettableParam::MinForceN => &mut p.min_force_n,
+            SettableParam::MaxForceN => &mut p.max_force_n,
+            SettableParam::LambdaMm => &mut p.lambda_mm,
+            SettableParam::JointStepDeg => &mut p.joint_step_deg,
+            SettableParam::Mu => &mut p.mu,
+            SettableParam::MaxFollowerStepDeg => &mut p.max_follower_step_deg,
+            SettableParam::QcTolerance => &mut p.qc_tolerance,
+            SettableParam::ContactMinForceN => &mut p.contact_min_force_n,
+        }
+    }
+}
+
+/// Set the parameter called `name` (a [`SettableParam`]) of `p` to `value`; false when no
+/// settable parameter has that name.
 pub fn set_controller_param(p: &mut ControllerParams, name: &str, value: f64) -> bool {
-    let slot = match name {
-        "desired_force_n" => &mut p.desired_force_n,
-        "min_force_n" => &mut p.min_force_n,
-        "max_force_n" => &mut p.max_force_n,
-        "lambda_mm" => &mut p.lambda_mm,
-        "joint_step_deg" => &mut p.joint_step_deg,
-        "mu" => &mut p.mu,
-        "max_follower_step_deg" => &mut p.max_follower_step_deg,
-        "qc_tolerance" => &mut p.qc_tolerance,
-        "contact_min_force_n" => &mut p.contact_min_force_n,
-        _ => return false,
+    let Ok(param) = name.parse::<SettableParam>() else {
+        return false;
     };
-    *slot = value;
+    *param.slot(p) = value;
     true
 }
 
-/// The names `set_param` accepts.
-pub const SETTABLE_PARAMS: [&str; 9] = [
-    "desired_force_n",
-    "min_force_n",
-    "max_force_n",
-    "lambda_mm",
-    "joint_step_deg",
-    "mu",
-    "max_follower_step_deg",
-    "qc_tolerance",
-    "contact_min_force_n",
-];
+/// The names `set_param` accepts (those of [`SettableParam`], in variant order).
+pub const SETTABLE_PARAMS: &[&str] = <SettableParam as strum::VariantNames>::VARIANTS;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strum::IntoEnumIterator;
+
+    #[test]
+    fn settable_names_round_trip_and_each_sets_its_own_field() {
+        let params: Vec<SettableParam> = SettableParam::iter().collect();
+        assert_eq!(params.len(), SETTABLE_PARAMS.len());
+        for (k, name) in params.iter().zip(SETTABLE_PARAMS) {
+            assert_eq!(<&str>::from(*k), *name);
+            assert_eq!(name.parse::<SettableParam>().ok(), Some(*k));
+            let json = serde_json::to_string(k).unwrap_or_default();
+            assert_eq!(json, format!("\"{name}\""));
+            let mut p = ControllerParams::default();
+            assert!(set_controller_param(&mut p, name, 1234.5));
+            for other in &params {
+                let before = *other.slot(&mut ControllerParams::default());
+                let v = *other.slot(&mut p);
+                if other == k {
+                    assert_eq!(v, 1234.5, "{name}");
+                } else {
+                    assert_eq!(v, before, "{name} changed {other:?}");
+                }
+            }
+        }
+        assert!(!set_controller_param(
+            &mut ControllerParams::default(),
+            "seed",
+            1.0
+        ));
+    }
+
+    #[test]
+    fn settable_names_are_the_controller_table_fields() {
+        assert_eq!(
+            SETTABLE_PARAMS,
+            [
+                "desired_force_n",
+                "min_force_n",
+                "max_force_n",
+                "lambda_mm",
+                "joint_step_deg",
+                "mu",
+                "max_follower_step_deg",
+                "qc_tolerance",
+                "contact_min_force_n",
+            ]
+        );
+        let table = toml::Value::try_from(ControllerParams::default()).ok();
+        for name in SETTABLE_PARAMS {
+            assert!(
+                table.as_ref().and_then(|t| t.get(name)).is_some(),
+                "`{name}` is not a [controller] field"
+            );
+        }
+    }
+}
