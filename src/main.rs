@@ -18,64 +18,16 @@ fn ctrl_c_flag(command: &str) -> Arc<AtomicBool> {
 
 fn main() -> ExitCode {
     let args = Cli::parse();
-    match args.command {
-        Command::Run(r) => {
-            let cancel = ctrl_c_flag("sdh2 run");
-            match cli::run::execute(&r, cancel) {
-                Ok(code) => ExitCode::from(code),
-                Err(e) => {
-                    eprintln!("sdh2 run: {e}");
-                    ExitCode::from(e.exit_code())
-                }
-            }
-        }
-        Command::Sweep(w) => {
-            let cancel = ctrl_c_flag("sdh2 sweep");
-            match cli::sweep::execute(&w, cancel) {
-                Ok(code) => ExitCode::from(code),
-                Err(e) => {
-                    eprintln!("sdh2 sweep: {e}");
-                    ExitCode::from(e.exit_code())
-                }
-            }
-        }
-        Command::Check(c) => {
-            let bad = cli::check::execute(&c);
-            ExitCode::from(if bad == 0 {
-                cli::EXIT_OK
-            } else {
-                cli::EXIT_BAD_INPUT
-            })
-        }
-        Command::Emulate(e) => match sdh2_testbed::emulator::run(&e) {
-            Ok(()) => ExitCode::from(cli::EXIT_OK),
-            Err(err) => {
-                eprintln!("sdh2 emulate: {err}");
-                use sdh2_testbed::emulator::EmulatorError;
-                use sdh2_testbed::record::mcap::McapExportError;
-                let bad_input = matches!(
-                    err,
-                    EmulatorError::Config { .. }
-                        | EmulatorError::Scenario(_)
-                        | EmulatorError::Mcap(McapExportError::Create { .. })
-                );
-                ExitCode::from(if bad_input {
-                    cli::EXIT_BAD_INPUT
-                } else {
-                    cli::EXIT_BACKEND
-                })
-            }
-        },
-        Command::Bench(b) => cli::bench::main(&b),
-        Command::Kin(k) => match cli::kin::run(&k) {
-            Ok(line) => {
-                println!("{line}");
-                ExitCode::from(cli::EXIT_OK)
-            }
-            Err(e) => {
-                eprintln!("sdh2 kin: {e}");
-                ExitCode::from(cli::EXIT_FAILED)
-            }
-        },
-    }
+    let (command, result) = match args.command {
+        Command::Run(r) => ("sdh2 run", cli::run::execute(&r, ctrl_c_flag("sdh2 run"))),
+        Command::Sweep(w) => (
+            "sdh2 sweep",
+            cli::sweep::execute(&w, ctrl_c_flag("sdh2 sweep")),
+        ),
+        Command::Check(c) => ("sdh2 check", cli::check::execute(&c)),
+        Command::Emulate(e) => ("sdh2 emulate", cli::emulate::execute(&e)),
+        Command::Bench(b) => ("sdh2 bench", cli::bench::execute(&b)),
+        Command::Kin(k) => ("sdh2 kin", cli::kin::execute(&k)),
+    };
+    cli::exit_status(command, result)
 }

@@ -11,7 +11,7 @@
 //! real-time factor (simulated s per wall s). Exit status 0 when every run met the
 //! scenario's expected outcome, 1 when not, 2 for a bad file, 3 when the simulator fails.
 
-use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::backend::{SafeHand, SafetyLimits};
 use crate::runner::{NoObserver, RunSummary, run};
 use crate::scenario::Scenario;
@@ -20,7 +20,6 @@ use crate::tactile::ContactExtraction;
 use clap::{Args, Subcommand};
 use serde_json::json;
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -179,14 +178,14 @@ pub fn run_on_sim(scenario: &Scenario, seed: u64) -> Result<(RunSummary, f64), S
     Ok((RunSummary::new(scenario, "sim", seed, &outcome), wall_s))
 }
 
-fn scenario(args: &ScenarioArgs) -> Result<(serde_json::Value, bool), (u8, String)> {
-    let s = Scenario::load(&args.scenario).map_err(|e| (EXIT_BAD_INPUT, e.to_string()))?;
+fn scenario(args: &ScenarioArgs) -> Result<(serde_json::Value, bool), CliError> {
+    let s = Scenario::load(&args.scenario).map_err(CliError::bad_input)?;
     let seed = args.seed.unwrap_or(s.seed);
     let mut rates = Vec::with_capacity(args.repeats as usize);
     let mut last = None;
     let mut all_met = true;
     for _ in 0..args.repeats {
-        let (summary, wall_s) = run_on_sim(&s, seed).map_err(|e| (EXIT_BACKEND, e))?;
+        let (summary, wall_s) = run_on_sim(&s, seed).map_err(CliError::Backend)?;
         rates.push(summary.sim_time_s / wall_s);
         all_met &= summary.expected_met;
         last = Some(summary);
@@ -220,20 +219,12 @@ fn scenario(args: &ScenarioArgs) -> Result<(serde_json::Value, bool), (u8, Strin
 }
 
 /// `sdh2 bench ...`: print the JSON line; exit 0 when the scene behaved (object held,
-/// expected outcome met).
-pub fn main(command: &BenchCommand) -> ExitCode {
-    let result = match command {
-        BenchCommand::Pinch(args) => Ok(pinch(args)),
-        BenchCommand::Scenario(args) => scenario(args),
+/// expected outcome met), else 1.
+pub fn execute(command: &BenchCommand) -> Result<u8, CliError> {
+    let (line, ok) = match command {
+        BenchCommand::Pinch(args) => pinch(args),
+        BenchCommand::Scenario(args) => scenario(args)?,
     };
-    match result {
-        Ok((line, ok)) => {
-            println!("{line}");
-            ExitCode::from(if ok { EXIT_OK } else { EXIT_FAILED })
-        }
-        Err((code, e)) => {
-            eprintln!("sdh2 bench: {e}");
-            ExitCode::from(code)
-        }
-    }
+    println!("{line}");
+    Ok(if ok { EXIT_OK } else { EXIT_FAILED })
 }

@@ -1,5 +1,6 @@
 //! `sdh2 check`: validate scenario files without running them.
 
+use super::{CliError, EXIT_BAD_INPUT, EXIT_OK};
 use crate::scenario::Scenario;
 use clap::Args;
 use std::path::PathBuf;
@@ -12,8 +13,9 @@ pub struct CheckArgs {
     pub scenarios: Vec<PathBuf>,
 }
 
-/// Validate every file; prints one line per file. Returns the number of invalid files.
-pub fn execute(args: &CheckArgs) -> usize {
+/// Validate every file; prints one line per file (each invalid one's error on stderr). The
+/// verdict is exit 0 when every file is valid, else 2.
+pub fn execute(args: &CheckArgs) -> Result<u8, CliError> {
     let mut bad = 0;
     for path in &args.scenarios {
         match Scenario::load(path) {
@@ -24,5 +26,5 @@ pub fn execute(args: &CheckArgs) -> usize {
             }
         }
     }
-    bad
+    Ok(if bad == 0 { EXIT_OK } else { EXIT_BAD_INPUT })
 }

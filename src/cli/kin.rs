@@ -1,6 +1,6 @@
 //! `sdh2 kin fk|ik`: the paper's direct and inverse kinematics from the command line.
 
-use super::finite_f64;
+use super::{CliError, EXIT_OK, finite_f64};
 use crate::hand::Finger;
 use crate::kinematics::{Branch, IkError, Vec2, fk, ik_branch};
 use clap::{Args, Subcommand, ValueEnum};
@@ -85,8 +85,15 @@ pub enum KinError {
     Ik(#[from] IkError),
 }
 
-/// Run a kinematics command; returns the JSON line to print.
-pub fn run(cmd: &KinCommand) -> Result<String, KinError> {
+/// Run a kinematics command and print its JSON line; no answer is exit 1.
+pub fn execute(cmd: &KinCommand) -> Result<u8, CliError> {
+    let line = answer(cmd).map_err(|e| CliError::NoAnswer(e.to_string()))?;
+    println!("{line}");
+    Ok(EXIT_OK)
+}
+
+/// The JSON line that answers a kinematics command.
+pub fn answer(cmd: &KinCommand) -> Result<String, KinError> {
     match cmd {
         KinCommand::Fk(a) => {
             let c = fk(

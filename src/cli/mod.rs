@@ -3,21 +3,18 @@
 pub mod backends;
 pub mod bench;
 pub mod check;
+pub mod emulate;
+pub mod exit;
 pub mod kin;
 pub mod recording;
 pub mod run;
 pub mod sweep;
 
-use clap::{Parser, Subcommand};
+pub use exit::{
+    CliError, EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, exit_status,
+};
 
-/// Exit status: the run met its expected outcome / the command succeeded.
-pub const EXIT_OK: u8 = 0;
-/// Exit status: the run did not meet its expected outcome (or IK found no answer).
-pub const EXIT_FAILED: u8 = 1;
-/// Exit status: bad input (usage, unreadable or invalid scenario).
-pub const EXIT_BAD_INPUT: u8 = 2;
-/// Exit status: backend failure (communication, simulation).
-pub const EXIT_BACKEND: u8 = 3;
+use clap::{Parser, Subcommand};
 
 /// Tactile in-hand manipulation testbed for the Schunk SDH2.
 #[derive(Debug, Parser)]

@@ -1,7 +1,7 @@
 //! `sdh2 run`: one scenario, headless, on the simulator or the real hand.
 
 use super::recording::{self, McapObserver, RecordingObserver};
-use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::backend::BackendKind;
 use crate::hw::HardwareArgs;
 use crate::record::Recorder;
@@ -43,35 +43,13 @@ pub struct RunArgs {
     pub mcap: Option<PathBuf>,
 }
 
-/// A failure of `sdh2 run` with the exit status it maps to.
-#[derive(Debug, thiserror::Error)]
-pub enum RunCommandError {
-    /// Bad input: exit 2.
-    #[error("{0}")]
-    BadInput(String),
-    /// Backend failure: exit 3.
-    #[error("{0}")]
-    Backend(String),
-}
-
-impl RunCommandError {
-    /// The process exit status.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            RunCommandError::BadInput(_) => EXIT_BAD_INPUT,
-            RunCommandError::Backend(_) => EXIT_BACKEND,
-        }
-    }
-}
-
-fn cannot_write(path: &Path, what: &str, e: std::io::Error) -> RunCommandError {
-    RunCommandError::BadInput(format!("{}: cannot write the {what}: {e}", path.display()))
+fn cannot_write(path: &Path, what: &str, e: std::io::Error) -> CliError {
+    CliError::BadInput(format!("{}: cannot write the {what}: {e}", path.display()))
 }
 
 /// Run the scenario; returns the exit status (0 met, 1 not met) after printing the summary.
-pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommandError> {
-    let scenario =
-        Scenario::load(&args.scenario).map_err(|e| RunCommandError::BadInput(e.to_string()))?;
+pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> {
+    let scenario = Scenario::load(&args.scenario).map_err(|e| CliError::BadInput(e.to_string()))?;
     let seed = args.seed.unwrap_or(scenario.seed);
     let kind = args.backend.unwrap_or(scenario.backend);
     // Validate everything that can be bad input before touching a backend.
@@ -79,7 +57,7 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         BackendKind::Sdh2 => Some(
             args.hardware
                 .validate()
-                .map_err(|e| RunCommandError::BadInput(e.to_string()))?,
+                .map_err(|e| CliError::BadInput(e.to_string()))?,
         ),
         BackendKind::Sim => None,
     };
@@ -99,21 +77,21 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
         std::fs::create_dir_all(dir).map_err(|e| cannot_write(dir, "figures", e))?;
     }
     let mut recorder = Recorder::from_args(&args.rerun, &scenario.name, seed)
-        .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
+        .map_err(|e| CliError::BadInput(format!("rerun: {e}")))?;
     if let Some(r) = recorder.as_mut() {
         r.log_setup(&recording::scene(&scenario))
-            .map_err(|e| RunCommandError::BadInput(format!("rerun: {e}")))?;
+            .map_err(|e| CliError::BadInput(format!("rerun: {e}")))?;
     }
     let mut mcap = match &args.mcap {
         Some(p) => Some(
             McapRecorder::create(p, &recording::urdf_path())
-                .map_err(|e| RunCommandError::BadInput(e.to_string()))?,
+                .map_err(|e| CliError::BadInput(e.to_string()))?,
         ),
         None => None,
     };
     let (mut backend, extraction) =
         super::backends::open_backend(&scenario, seed, hw_config.as_ref())
-            .map_err(RunCommandError::Backend)?;
+            .map_err(CliError::Backend)?;
     let mut progress =
         ProgressObserver::new(scenario.control.max_time_s, std::io::stderr().is_terminal());
     let mut rec = recorder.as_mut().map(RecordingObserver::new);
@@ -128,15 +106,15 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
     let record_error = rec.and_then(|r| r.error);
     let mcap_error = mcap_observer.and_then(|m| m.error);
     let outcome =
-        outcome.map_err(|e| RunCommandError::Backend(format!("{} backend: {e}", kind.name())))?;
+        outcome.map_err(|e| CliError::Backend(format!("{} backend: {e}", kind.name())))?;
     if let Some(e) = record_error {
-        return Err(RunCommandError::Backend(format!(
+        return Err(CliError::Backend(format!(
             "rerun: the recording is incomplete: {e}"
         )));
     }
     if let Some(r) = recorder {
         r.finish()
-            .map_err(|e| RunCommandError::Backend(format!("rerun: {e}")))?;
+            .map_err(|e| CliError::Backend(format!("rerun: {e}")))?;
     }
     // The MCAP file's failure is reported after the summary, so that the run's result is
     // never lost with it.
@@ -155,14 +133,14 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, RunCommand
     }
     if let Some(dir) = &args.plot {
         let files = crate::plot::write_figures(&outcome.records, dir, &scenario.name)
-            .map_err(|e| RunCommandError::BadInput(e.to_string()))?;
+            .map_err(|e| CliError::BadInput(e.to_string()))?;
         for f in files {
             println!("  figure: {}", f.display());
         }
     }
     match mcap_result {
         Err(e) => {
-            return Err(RunCommandError::Backend(format!(
+            return Err(CliError::Backend(format!(
                 "the MCAP export is incomplete: {e}"
             )));
         }

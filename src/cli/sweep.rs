@@ -6,7 +6,7 @@
 //! that `--resume` and `sweep merge` refuse rows of another campaign.
 
 use super::backends::{Sdh2Factory, SimFactory};
-use super::{EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+use super::{CliError, EXIT_BACKEND, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK};
 use crate::backend::BackendKind;
 use crate::campaign::{
     BackendFactory, Campaign, Halt, Report, RowAppender, RunRow, RunStatus, Throughput,
@@ -22,9 +22,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-
-/// Exit status of an interrupted campaign (128 + SIGINT); `--resume` continues it.
-pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// `sdh2 sweep` arguments.
 #[derive(Debug, Args)]
@@ -111,29 +108,8 @@ pub fn parse_shard(s: &str) -> Result<Shard, String> {
     Ok(Shard { index, count })
 }
 
-/// A failure of `sdh2 sweep` with its exit status.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// Bad input: exit 2.
-    #[error("{0}")]
-    BadInput(String),
-    /// Backend failure: exit 3.
-    #[error("{0}")]
-    Backend(String),
-}
-
-impl SweepError {
-    /// The process exit status.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            SweepError::BadInput(_) => EXIT_BAD_INPUT,
-            SweepError::Backend(_) => EXIT_BACKEND,
-        }
-    }
-}
-
-fn bad(e: impl std::fmt::Display) -> SweepError {
-    SweepError::BadInput(e.to_string())
+fn bad(e: impl std::fmt::Display) -> CliError {
+    CliError::BadInput(e.to_string())
 }
 
 /// `DIR/campaign.json`: what the rows in DIR belong to.
@@ -155,20 +131,20 @@ const MANIFEST: &str = "campaign.json";
 const ROWS: &str = "runs.csv";
 const REPORT: &str = "report.json";
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, SweepError> {
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
     serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
 }
 
-fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<(), SweepError> {
+fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(v).map_err(bad)?;
     std::fs::write(path, text + "\n")
         .map_err(|e| bad(format!("{}: cannot write: {e}", path.display())))
 }
 
 /// Sorted by run index; a run that appears twice must be the same row but for `wall_s`.
-fn dedup(mut rows: Vec<RunRow>, origin: &str) -> Result<Vec<RunRow>, SweepError> {
+fn dedup(mut rows: Vec<RunRow>, origin: &str) -> Result<Vec<RunRow>, CliError> {
     rows.sort_by_key(|r| r.run);
     let mut out: Vec<RunRow> = Vec::with_capacity(rows.len());
     for r in rows {
@@ -196,7 +172,7 @@ fn write_outputs(
     manifest: &Manifest,
     rows: &[RunRow],
     report: &Report,
-) -> Result<Vec<PathBuf>, SweepError> {
+) -> Result<Vec<PathBuf>, CliError> {
     let rows_path = dir.join(ROWS);
     write_rows(&rows_path, &manifest.columns, rows)
         .map_err(|e| bad(format!("{}: cannot write: {e}", rows_path.display())))?;
@@ -238,7 +214,7 @@ fn verdict(report: &Report) -> u8 {
 }
 
 /// Run `sdh2 sweep` (or `sweep merge`); returns the exit status.
-pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepError> {
+pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> {
     if let Some(SweepCommand::Merge(m)) = &args.command {
         return merge(m);
     }
@@ -376,7 +352,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
         bar.inc(1);
     };
     let halt = execute_runs(&campaign, &todo, factory.as_ref(), jobs, &cancel, &on_row)
-        .map_err(|e| SweepError::Backend(format!("cannot start {jobs} worker threads: {e}")))?;
+        .map_err(|e| CliError::Backend(format!("cannot start {jobs} worker threads: {e}")))?;
     let elapsed_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     // Rows still waiting for an earlier run that never came (interrupted, failed).
@@ -423,7 +399,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, SweepErr
                 .rev()
                 .find(|r| r.status == RunStatus::Error)
                 .map_or_else(String::new, |r| r.failure.clone());
-            Err(SweepError::Backend(format!(
+            Err(CliError::Backend(format!(
                 "stopped after a backend failure ({} of {planned} runs done): {why}",
                 rows.len()
             )))
@@ -439,7 +415,7 @@ fn only(
     run: u64,
     factory: &dyn BackendFactory,
     paths: &[String],
-) -> Result<u8, SweepError> {
+) -> Result<u8, CliError> {
     if run >= campaign.runs {
         return Err(bad(format!(
             "--only {run}: {} plans runs 0..{} (use --runs to plan more)",
@@ -479,10 +455,10 @@ fn only(
     w.write_record(header(paths))
         .and_then(|()| w.write_record(row.fields()))
         .and_then(|()| w.flush().map_err(csv::Error::from))
-        .map_err(|e| SweepError::Backend(format!("cannot print the row: {e}")))?;
+        .map_err(|e| CliError::Backend(format!("cannot print the row: {e}")))?;
     println!("  scenario: {}", file.display());
     match row.status {
-        RunStatus::Error => Err(SweepError::Backend(row.failure)),
+        RunStatus::Error => Err(CliError::Backend(row.failure)),
         RunStatus::Invalid => Err(bad(row.failure)),
         RunStatus::Ok if row.met() => Ok(EXIT_OK),
         RunStatus::Ok => Ok(EXIT_FAILED),
@@ -533,7 +509,7 @@ fn progress_bar(len: u64) -> ProgressBar {
     bar
 }
 
-fn merge(m: &MergeArgs) -> Result<u8, SweepError> {
+fn merge(m: &MergeArgs) -> Result<u8, CliError> {
     let mut manifests: Vec<(PathBuf, Manifest)> = Vec::new();
     for d in &m.dirs {
         manifests.push((d.clone(), read_json(&d.join(MANIFEST))?));
