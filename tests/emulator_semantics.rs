@@ -6,7 +6,7 @@ mod support;
 
 use sdh2_testbed::backend::{BackendError, HandBackend};
 use sdh2_testbed::emulator::{
-    EmulateArgs, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
+    EmulateOptions, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
     spawn_with_factory,
 };
 use sdh2_testbed::hand::{JointLimits, JointVector};
@@ -19,11 +19,11 @@ use std::time::Duration;
 
 const STEP_S: f64 = 0.002;
 
-fn emulate_args(kinematic: bool, keep_state: bool) -> EmulateArgs {
-    EmulateArgs {
+fn emulate_args(kinematic: bool, keep_state: bool) -> EmulateOptions {
+    EmulateOptions {
         keep_state,
         kinematic,
-        ..EmulateArgs::loopback(None)
+        ..EmulateOptions::loopback(None)
     }
 }
 

@@ -2,7 +2,7 @@
 //! --tcp 127.0.0.1 ...` against the virtual SDH2 (backed by the same rapier world) must end
 //! with the sim run's stop reason, and its Qc curve must stay close to the sim run's.
 
-use sdh2_testbed::emulator::{EmulateArgs, EmulatorConfig, spawn};
+use sdh2_testbed::emulator::{EmulateOptions, EmulatorConfig, spawn};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -61,7 +61,7 @@ fn cylinder_over_the_protocol_matches_the_sim_run() {
         String::from_utf8_lossy(&out.stderr)
     );
 
-    let emulate = EmulateArgs::loopback(Some(scen.clone()));
+    let emulate = EmulateOptions::loopback(Some(scen.clone()));
     let hand = emulate.build_hand().unwrap_or_else(|e| panic!("{e}"));
     let emu = spawn(EmulatorConfig::default(), hand).unwrap_or_else(|e| panic!("{e}"));
     let hw_json = dir.path().join("hw.json");

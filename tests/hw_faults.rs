@@ -8,7 +8,7 @@ use sdh2_testbed::emulator::{
     KinematicHand, spawn,
 };
 use sdh2_testbed::hand::{Axis, JointVector};
-use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use sdh2_testbed::hw::{HardwareOptions, Sdh2Hand, Sdh2Settings};
 
 fn q0() -> JointVector {
     JointVector::from_deg([90.0, -20.0, 20.0, -90.0, 0.0, -20.0, 20.0])
@@ -19,14 +19,14 @@ fn emulator(config: EmulatorConfig) -> EmulatorHandle {
         .unwrap_or_else(|e| panic!("emulator did not start: {e}"))
 }
 
-fn args(h: &EmulatorHandle, boot_wait_s: f64) -> HardwareArgs {
-    HardwareArgs {
+fn args(h: &EmulatorHandle, boot_wait_s: f64) -> HardwareOptions {
+    HardwareOptions {
         tcp: Some("127.0.0.1".into()),
         sdh_port: h.sdh_addr.port(),
         dsa_port: h.dsa_addr.port(),
         read_timeout_ms: 250,
         tactile_boot_wait_s: boot_wait_s,
-        ..HardwareArgs::default()
+        ..HardwareOptions::default()
     }
 }
 

@@ -13,7 +13,7 @@ use sdh2_testbed::hw::dsa::packet::Acquisition;
 use sdh2_testbed::hw::sdh::link::SdhLink;
 use sdh2_testbed::hw::sdh::types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
-use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use sdh2_testbed::hw::{HardwareOptions, Sdh2Hand, Sdh2Settings};
 use std::time::Duration;
 use support::poll::{DEADLINE, wait_for, wait_until};
 
@@ -30,14 +30,14 @@ fn emulator(config: EmulatorConfig) -> EmulatorHandle {
     }
 }
 
-fn args(h: &EmulatorHandle) -> HardwareArgs {
-    HardwareArgs {
+fn args(h: &EmulatorHandle) -> HardwareOptions {
+    HardwareOptions {
         tcp: Some("127.0.0.1".into()),
         sdh_port: h.sdh_addr.port(),
         dsa_port: h.dsa_addr.port(),
         read_timeout_ms: 300,
         tactile_boot_wait_s: 2.0,
-        ..HardwareArgs::default()
+        ..HardwareOptions::default()
     }
 }
 
@@ -246,7 +246,8 @@ fn actual_angles_outside_the_limits_are_clamped_and_bad_targets_refused() {
 #[test]
 fn emulate_arguments_parse_and_run_for_a_bounded_time() {
     use clap::Parser;
-    use sdh2_testbed::emulator::{EmulateArgs, FaultKind};
+    use sdh2_testbed::cli::emulate::EmulateArgs;
+    use sdh2_testbed::emulator::FaultKind;
     #[derive(Parser)]
     struct Cli {
         #[command(flatten)]
@@ -269,7 +270,7 @@ fn emulate_arguments_parse_and_run_for_a_bounded_time() {
     .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(cli.emulate.fault, Some(FaultKind::CrcError));
     assert_eq!(cli.emulate.listen, std::net::IpAddr::from([127, 0, 0, 1]));
-    assert!(sdh2_testbed::emulator::run(&cli.emulate).is_ok());
+    assert!(sdh2_testbed::emulator::run(&cli.emulate.options()).is_ok());
     let bad = Cli::try_parse_from([
         "emulate",
         "--kinematic",
@@ -281,7 +282,7 @@ fn emulate_arguments_parse_and_run_for_a_bounded_time() {
         "0",
     ])
     .unwrap_or_else(|e| panic!("{e}"));
-    assert!(sdh2_testbed::emulator::run(&bad.emulate).is_err());
+    assert!(sdh2_testbed::emulator::run(&bad.emulate.options()).is_err());
 }
 
 #[test]

@@ -7,7 +7,7 @@ use sdh2_testbed::emulator::{
     EmulatorConfig, EmulatorHandle, FaultChannel, FaultKind, FaultPlan, KinematicHand, spawn,
 };
 use sdh2_testbed::hand::{Axis, JointVector};
-use sdh2_testbed::hw::{HardwareArgs, Sdh2Hand, Sdh2Settings};
+use sdh2_testbed::hw::{HardwareOptions, Sdh2Hand, Sdh2Settings};
 use std::sync::Mutex;
 
 /// `TTYPort::pair` is not thread-safe: these tests run one at a time.
@@ -23,14 +23,14 @@ fn emulator(fault: Option<FaultPlan>) -> EmulatorHandle {
     spawn(config, Box::new(KinematicHand::new(q0))).unwrap_or_else(|e| panic!("emulator: {e}"))
 }
 
-fn serial_args(h: &EmulatorHandle) -> HardwareArgs {
+fn serial_args(h: &EmulatorHandle) -> HardwareOptions {
     let p = h.pty.clone().unwrap_or_else(|| panic!("no pty paths"));
-    HardwareArgs {
+    HardwareOptions {
         port: Some(p.sdh),
         tactile_port: Some(p.dsa),
         read_timeout_ms: 300,
         tactile_boot_wait_s: 2.0,
-        ..HardwareArgs::default()
+        ..HardwareOptions::default()
     }
 }
 

@@ -8,7 +8,7 @@ use sdh2_testbed::controller::StepRecord;
 use sdh2_testbed::hand::{Axis, Finger, JointVector, PadPart};
 use sdh2_testbed::kinematics;
 use sdh2_testbed::record::{
-    HandModel, ObjectVisual, Recorder, RerunArgs, SceneSetup, TickSample, WORLD_FROM_PALM_M,
+    HandModel, ObjectVisual, Recorder, RerunSink, SceneSetup, TickSample, WORLD_FROM_PALM_M,
 };
 use sdh2_testbed::tactile::{
     CELLS_PER_FRAME, CELLS_X, ContactExtraction, MatrixLayout, TactileFrame, extract_contact,
@@ -39,11 +39,8 @@ fn joints(t: f64) -> JointVector {
 
 /// Write a recording of a few ticks and steps to `path`.
 fn record(path: &Path) {
-    let args = RerunArgs {
-        save: Some(path.to_path_buf()),
-        ..RerunArgs::default()
-    };
-    let mut rec = Recorder::from_args(&args, "synthetic", 7).unwrap().unwrap();
+    let sink = RerunSink::Save(path.to_path_buf());
+    let mut rec = Recorder::open(Some(sink), "synthetic", 7).unwrap().unwrap();
     rec.log_setup(&SceneSetup {
         urdf_path: urdf_path(),
         object: Some(ObjectVisual::Cylinder {
@@ -214,11 +211,7 @@ fn recording_is_saved_reproducible_and_valid() {
 
 #[test]
 fn no_flag_records_nothing() {
-    assert!(
-        Recorder::from_args(&RerunArgs::default(), "x", 0)
-            .unwrap()
-            .is_none()
-    );
+    assert!(Recorder::open(None, "x", 0).unwrap().is_none());
 }
 
 #[test]
@@ -288,11 +281,8 @@ fn bad_inputs_are_errors_not_panics() {
     let dir = tempfile::tempdir().unwrap();
     let blocker = dir.path().join("file");
     std::fs::write(&blocker, b"x").unwrap();
-    let args = RerunArgs {
-        save: Some(blocker.join("run.rrd")),
-        ..RerunArgs::default()
-    };
-    let opened = Recorder::from_args(&args, "bad", 1);
+    let sink = RerunSink::Save(blocker.join("run.rrd"));
+    let opened = Recorder::open(Some(sink), "bad", 1);
     // The file sink may report the bad path when it is opened or when it is flushed.
     if let Ok(Some(rec)) = opened {
         assert!(
@@ -304,11 +294,8 @@ fn bad_inputs_are_errors_not_panics() {
         assert!(err.contains("run.rrd"), "message: {err}");
     }
 
-    let args = RerunArgs {
-        save: Some(dir.path().join("ok.rrd")),
-        ..RerunArgs::default()
-    };
-    let mut rec = Recorder::from_args(&args, "bad", 1).unwrap().unwrap();
+    let sink = RerunSink::Save(dir.path().join("ok.rrd"));
+    let mut rec = Recorder::open(Some(sink), "bad", 1).unwrap().unwrap();
     let mut setup = SceneSetup {
         urdf_path: dir.path().join("missing.urdf"),
         object: None,
@@ -412,11 +399,8 @@ fn rows_of(path: &Path, entity: &str) -> usize {
 fn ticks_are_thinned_to_the_interval() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("thin.rrd");
-    let args = RerunArgs {
-        save: Some(path.clone()),
-        ..RerunArgs::default()
-    };
-    let mut rec = Recorder::from_args(&args, "thin", 3).unwrap().unwrap();
+    let sink = RerunSink::Save(path.clone());
+    let mut rec = Recorder::open(Some(sink), "thin", 3).unwrap().unwrap();
     let frame = frame(0);
     for t in 0..30u32 {
         rec.log_tick(&TickSample {

@@ -4,7 +4,7 @@
 //! like a simulator run; the runs met through the protocol must match the simulator's
 //! measured count, less at most one.
 
-use sdh2_testbed::emulator::{EmulateArgs, spawn_with_factory};
+use sdh2_testbed::emulator::{EmulateOptions, spawn_with_factory};
 mod support;
 
 use support::cli::{report, root, sdh2, text as show};
@@ -38,7 +38,7 @@ fn parity_campaign_through_the_virtual_hand() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", show(&o));
 
-    let args = EmulateArgs::loopback(Some(root().join("scenarios/cylinder.toml")));
+    let args = EmulateOptions::loopback(Some(root().join("scenarios/cylinder.toml")));
     let emu = spawn_with_factory(args.config().unwrap(), args.hand_factory().unwrap())
         .unwrap_or_else(|e| panic!("{e}"));
     let (sp, dp) = (

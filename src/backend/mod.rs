@@ -7,11 +7,10 @@ pub use safety::{SafeHand, SafetyError, SafetyLimits};
 
 use crate::hand::{JointLimits, JointVector};
 use crate::tactile::{Imperfection, TactileFrame};
-use clap::ValueEnum;
 use thiserror::Error;
 
 /// Which backend drives the hand.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Deserialize, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BackendKind {
     /// The rapier simulation of the SDH2 (default).

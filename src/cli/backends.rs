@@ -3,7 +3,7 @@
 
 use crate::backend::{HandBackend, SafeHand, SafetyLimits};
 use crate::campaign::{BackendFactory, OpenFailure};
-use crate::hw::{HardwareConfig, Sdh2Hand, Sdh2Settings};
+use crate::hw::{HardwareConfig, HardwareOptions, Sdh2Hand, Sdh2Settings};
 use crate::scenario::Scenario;
 use crate::sim::SimHand;
 use crate::tactile::ContactExtraction;
@@ -86,5 +86,46 @@ impl BackendFactory for Sdh2Factory {
             message,
             fatal: true,
         })
+    }
+}
+
+/// How to reach the real SDH2 (flattened into `sdh2 run` and `sdh2 sweep`).
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct HardwareArgs {
+    /// Serial device of the joint controller (RS232, 115200 8N1), e.g. /dev/ttyUSB0.
+    #[arg(long, value_name = "DEV")]
+    pub port: Option<String>,
+    /// Serial device of the tactile controller (RS232 channel 2), e.g. /dev/ttyUSB1.
+    #[arg(long, value_name = "DEV")]
+    pub tactile_port: Option<String>,
+    /// Host of an SDH2 on Ethernet: joint and tactile controller over TCP.
+    #[arg(long, value_name = "HOST")]
+    pub tcp: Option<String>,
+    /// TCP port of the joint controller.
+    #[arg(long, value_name = "N", default_value_t = 23)]
+    pub sdh_port: u16,
+    /// TCP port of the tactile controller.
+    #[arg(long, value_name = "N", default_value_t = 13000)]
+    pub dsa_port: u16,
+    /// Timeout of every read from either controller, ms.
+    #[arg(long, value_name = "MS", default_value_t = 1000)]
+    pub read_timeout_ms: u64,
+    /// How long to wait for the tactile controller to boot (about 8 s after power-up), s.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub tactile_boot_wait_s: f64,
+}
+
+impl HardwareArgs {
+    /// The hardware backend's options these flags give.
+    pub fn options(&self) -> HardwareOptions {
+        HardwareOptions {
+            port: self.port.clone(),
+            tactile_port: self.tactile_port.clone(),
+            tcp: self.tcp.clone(),
+            sdh_port: self.sdh_port,
+            dsa_port: self.dsa_port,
+            read_timeout_ms: self.read_timeout_ms,
+            tactile_boot_wait_s: self.tactile_boot_wait_s,
+        }
     }
 }

@@ -9,6 +9,7 @@ pub mod kin;
 pub mod recording;
 pub mod run;
 pub mod sweep;
+pub mod values;
 
 pub use exit::{
     CliError, EXIT_BACKEND, EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, exit_status,
@@ -38,7 +39,7 @@ pub enum Command {
     #[command(subcommand)]
     Kin(kin::KinCommand),
     /// Serve a virtual SDH2 (joint and tactile protocols over TCP) backed by the simulator.
-    Emulate(Box<crate::emulator::EmulateArgs>),
+    Emulate(Box<emulate::EmulateArgs>),
     /// Physics speed benchmarks (one JSON line).
     #[command(subcommand)]
     Bench(bench::BenchCommand),

@@ -1,9 +1,9 @@
 //! `sdh2 run`: one scenario, headless, on the simulator or the real hand.
 
+use super::backends::HardwareArgs;
 use super::recording::{self, McapObserver, RecordingObserver};
 use super::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::backend::BackendKind;
-use crate::hw::HardwareArgs;
 use crate::record::Recorder;
 use crate::record::mcap::McapRecorder;
 use crate::runner::{ProgressObserver, RunSummary, run};
@@ -36,7 +36,7 @@ pub struct RunArgs {
     pub hardware: HardwareArgs,
     /// Rerun recording (rerun's own flags; with none of them nothing is recorded).
     #[command(flatten, next_help_heading = "Rerun recording")]
-    pub rerun: crate::record::RerunArgs,
+    pub rerun: recording::RerunArgs,
     /// Also write the run as an MCAP file with ROS 2 message types (the schunk_sdh node's
     /// topics, `/tf`, the testbed's `/sdh2/...`), stamped on the run's clock.
     #[arg(long, value_name = "FILE.mcap")]
@@ -56,6 +56,7 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> 
     let hw_config = match kind {
         BackendKind::Sdh2 => Some(
             args.hardware
+                .options()
                 .validate()
                 .map_err(|e| CliError::BadInput(e.to_string()))?,
         ),
@@ -76,7 +77,7 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> 
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).map_err(|e| cannot_write(dir, "figures", e))?;
     }
-    let mut recorder = Recorder::from_args(&args.rerun, &scenario.name, seed)
+    let mut recorder = Recorder::open(args.rerun.sink(), &scenario.name, seed)
         .map_err(|e| CliError::BadInput(format!("rerun: {e}")))?;
     if let Some(r) = recorder.as_mut() {
         r.log_setup(&recording::scene(&scenario))

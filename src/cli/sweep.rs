@@ -5,6 +5,7 @@
 //! and `campaign.json`, which says which campaign, shard and backend the rows belong to so
 //! that `--resume` and `sweep merge` refuse rows of another campaign.
 
+use super::backends::HardwareArgs;
 use super::backends::{Sdh2Factory, SimFactory};
 use super::{CliError, EXIT_BACKEND, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK};
 use crate::backend::BackendKind;
@@ -12,7 +13,6 @@ use crate::campaign::{
     BackendFactory, Campaign, Halt, Report, RowAppender, RunRow, RunStatus, Throughput,
     execute_runs, fingerprint, header, peak_rss_mib, read_rows, write_rows,
 };
-use crate::hw::HardwareArgs;
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -229,7 +229,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
     let factory: Box<dyn BackendFactory> = match args.backend {
         BackendKind::Sim => Box::new(SimFactory),
         BackendKind::Sdh2 => Box::new(Sdh2Factory {
-            config: args.hardware.validate().map_err(bad)?,
+            config: args.hardware.options().validate().map_err(bad)?,
         }),
     };
     if args.backend == BackendKind::Sdh2 {

@@ -1,11 +1,10 @@
 //! Fault injection: which fault, on which channel, from when, for how long.
 
-use clap::ValueEnum;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A kind of fault the virtual hand can inject into its replies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaultKind {
     /// Drop part of each reply (the driver sees truncated replies and times out).
     DropBytes,
@@ -36,7 +35,7 @@ impl FaultKind {
 }
 
 /// Which controller a fault hits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FaultChannel {
     /// The joint controller.
     Sdh,

@@ -33,71 +33,52 @@ use crate::hand::{Finger, PadPart};
 use crate::record::TickSample;
 use crate::record::mcap::McapRecorder;
 use crate::tactile::{ContactExtraction, MatrixLayout, extract_contact};
-use clap::Args;
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
-/// Options of `sdh2 emulate`.
-#[derive(Debug, Clone, PartialEq, Args)]
-pub struct EmulateArgs {
+/// Options of the virtual hand (`sdh2 emulate`'s flags, which `cli` fills in).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmulateOptions {
     /// Address to listen on (use a loopback address unless you mean to expose the hand).
-    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
     pub listen: IpAddr,
     /// TCP port of the joint controller (0 = any free port).
-    #[arg(long, value_name = "N", default_value_t = 23)]
     pub sdh_port: u16,
     /// TCP port of the tactile controller (0 = any free port).
-    #[arg(long, value_name = "N", default_value_t = 13000)]
     pub dsa_port: u16,
     /// Scenario whose simulated world backs the virtual hand (default: the world of
     /// scenarios/cylinder.toml, built into the binary).
-    #[arg(long, value_name = "PATH")]
     pub scenario: Option<PathBuf>,
     /// Serve each new joint-controller client the world the previous one left (default: every
     /// connection starts from the scenario's initial state).
-    #[arg(long)]
     pub keep_state: bool,
     /// Also serve both protocols on pseudo-terminals (prints the device paths; unix only).
-    #[arg(long)]
     pub pty: bool,
     /// Use the physics-free kinematic hand instead of rapier (fast link tests).
-    #[arg(long)]
     pub kinematic: bool,
     /// Inject this fault.
-    #[arg(long, value_enum, value_name = "KIND")]
     pub fault: Option<FaultKind>,
     /// Which controller the fault hits.
-    #[arg(long, value_enum, default_value = "sdh")]
     pub fault_channel: FaultChannel,
     /// Replies (or tactile packets) sent normally before the fault starts.
-    #[arg(long, value_name = "N", default_value_t = 100)]
     pub fault_after: u64,
     /// How many replies the fault affects (default: all from then on).
-    #[arg(long, value_name = "N")]
     pub fault_count: Option<u64>,
     /// Seed of the fault's random choices.
-    #[arg(long, value_name = "N", default_value_t = 1)]
     pub fault_seed: u64,
     /// Seconds before the tactile controller answers (the real one needs about 8).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
     pub boot_delay_s: f64,
     /// Emit `@` debug lines like firmware before 0.0.3.1.
-    #[arg(long)]
     pub debug_lines: bool,
     /// Simulated seconds per wall-clock second.
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
     pub time_scale: f64,
     /// Encoder error added to reported angles (+ on even, - on odd axes), deg.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     pub encoder_error_deg: f64,
     /// Stop after this many seconds (default: run until Ctrl-C).
-    #[arg(long, value_name = "S")]
     pub duration_s: Option<f64>,
     /// Record what the virtual hand serves (joints, tactile frames, `/tf`) as an MCAP file
     /// with ROS 2 message types, every 10 ms of its clock, stamped on that clock.
-    #[arg(long, value_name = "FILE.mcap")]
     pub mcap: Option<PathBuf>,
 }
 
@@ -150,12 +131,12 @@ pub enum EmulatorError {
     },
 }
 
-impl EmulateArgs {
+impl EmulateOptions {
     /// A fault-free virtual hand in real time on 127.0.0.1 at any free ports, serving
     /// `scenario`'s world (`None`: the built-in cylinder), a fresh world per connection: the
     /// options tests and embedding programs start from.
     pub fn loopback(scenario: Option<PathBuf>) -> Self {
-        EmulateArgs {
+        EmulateOptions {
             listen: [127, 0, 0, 1].into(),
             sdh_port: 0,
             dsa_port: 0,
@@ -257,7 +238,7 @@ fn hand_from(
 }
 
 /// `sdh2 emulate`: serve until Ctrl-C (or `--duration-s`), then print the report summary.
-pub fn run(args: &EmulateArgs) -> Result<(), EmulatorError> {
+pub fn run(args: &EmulateOptions) -> Result<(), EmulatorError> {
     let config = args.config()?;
     // Created before anything is served, so that a bad path costs nothing.
     let mut mcap = match &args.mcap {

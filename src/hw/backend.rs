@@ -3,7 +3,7 @@
 use super::dsa::link::{DsaInfo, DsaLink, DsaStats};
 use super::dsa::packet::Acquisition;
 use super::link_error::LinkError;
-use super::options::{Connection, HardwareArgs, HardwareConfig, Sdh2Settings};
+use super::options::{Connection, HardwareConfig, HardwareOptions, Sdh2Settings};
 use super::sdh::link::{LinkStats, SdhLink};
 use super::sdh::types::{AxisState, ControllerKind, VelocityProfile};
 use super::transport::{SerialTransport, TcpTransport, Transport, TransportError};
@@ -117,8 +117,11 @@ fn clamp_actual(limits: &JointLimits, deg: [f64; NUM_AXES]) -> JointVector {
 
 impl Sdh2Hand {
     /// Validate `args` and connect. Validation errors surface as a communication error here;
-    /// call [`HardwareArgs::validate`] first to report them as usage errors.
-    pub fn connect(args: &HardwareArgs, settings: &Sdh2Settings) -> Result<Sdh2Hand, BackendError> {
+    /// call [`HardwareOptions::validate`] first to report them as usage errors.
+    pub fn connect(
+        args: &HardwareOptions,
+        settings: &Sdh2Settings,
+    ) -> Result<Sdh2Hand, BackendError> {
         let cfg = args.validate().map_err(|e| BackendError::Communication {
             device: "hardware options",
             detail: e.to_string(),

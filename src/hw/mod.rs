@@ -35,7 +35,9 @@ pub mod transport;
 
 pub use backend::Sdh2Hand;
 pub use link_error::LinkError;
-pub use options::{Connection, HardwareArgs, HardwareArgsError, HardwareConfig, Sdh2Settings};
+pub use options::{
+    Connection, HardwareConfig, HardwareOptions, HardwareOptionsError, Sdh2Settings,
+};
 
 /// Byte vectors of the fact sheet, written as hex with any separators.
 #[cfg(test)]

@@ -1,38 +1,32 @@
-//! Command-line options and settings of the hardware backend, validated into typed values.
+//! Options and settings of the hardware backend, validated into typed values (`cli` fills
+//! the options from its flags).
 
-use clap::Args;
 use std::time::Duration;
 use thiserror::Error;
 
-/// How to reach the real SDH2 (flattened into `sdh2 run`).
-#[derive(Debug, Clone, PartialEq, Args)]
-pub struct HardwareArgs {
+/// How to reach the real SDH2 (the flags `--port`, `--tactile-port`, `--tcp`, ... of `sdh2 run`
+/// and `sdh2 sweep`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HardwareOptions {
     /// Serial device of the joint controller (RS232, 115200 8N1), e.g. /dev/ttyUSB0.
-    #[arg(long, value_name = "DEV")]
     pub port: Option<String>,
     /// Serial device of the tactile controller (RS232 channel 2), e.g. /dev/ttyUSB1.
-    #[arg(long, value_name = "DEV")]
     pub tactile_port: Option<String>,
     /// Host of an SDH2 on Ethernet: joint and tactile controller over TCP.
-    #[arg(long, value_name = "HOST")]
     pub tcp: Option<String>,
     /// TCP port of the joint controller.
-    #[arg(long, value_name = "N", default_value_t = 23)]
     pub sdh_port: u16,
     /// TCP port of the tactile controller.
-    #[arg(long, value_name = "N", default_value_t = 13000)]
     pub dsa_port: u16,
     /// Timeout of every read from either controller, ms.
-    #[arg(long, value_name = "MS", default_value_t = 1000)]
     pub read_timeout_ms: u64,
     /// How long to wait for the tactile controller to boot (about 8 s after power-up), s.
-    #[arg(long, value_name = "S", default_value_t = 10.0)]
     pub tactile_boot_wait_s: f64,
 }
 
-impl Default for HardwareArgs {
+impl Default for HardwareOptions {
     fn default() -> Self {
-        HardwareArgs {
+        HardwareOptions {
             port: None,
             tactile_port: None,
             tcp: None,
@@ -46,7 +40,7 @@ impl Default for HardwareArgs {
 
 /// Hardware options that do not make sense together.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
-pub enum HardwareArgsError {
+pub enum HardwareOptionsError {
     /// Neither serial ports nor TCP given.
     #[error("the sdh2 backend needs --port DEV and --tactile-port DEV, or --tcp HOST")]
     NoConnection,
@@ -113,29 +107,29 @@ pub struct HardwareConfig {
     pub tactile_boot_wait: Duration,
 }
 
-impl HardwareArgs {
+impl HardwareOptions {
     /// Check the combination of flags.
-    pub fn validate(&self) -> Result<HardwareConfig, HardwareArgsError> {
+    pub fn validate(&self) -> Result<HardwareConfig, HardwareOptionsError> {
         let connection = match (&self.tcp, &self.port, &self.tactile_port) {
             (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
-                return Err(HardwareArgsError::SerialAndTcp);
+                return Err(HardwareOptionsError::SerialAndTcp);
             }
             (Some(host), None, None) => Connection::Tcp {
                 host: host.clone(),
                 sdh_port: self.sdh_port,
                 dsa_port: self.dsa_port,
             },
-            (None, None, None) => return Err(HardwareArgsError::NoConnection),
+            (None, None, None) => return Err(HardwareOptionsError::NoConnection),
             (None, Some(_), None) => {
-                return Err(HardwareArgsError::MissingSerialPort {
+                return Err(HardwareOptionsError::MissingSerialPort {
                     missing: "--tactile-port",
                 });
             }
             (None, None, Some(_)) => {
-                return Err(HardwareArgsError::MissingSerialPort { missing: "--port" });
+                return Err(HardwareOptionsError::MissingSerialPort { missing: "--port" });
             }
             (None, Some(s), Some(d)) if s == d => {
-                return Err(HardwareArgsError::SamePort { device: s.clone() });
+                return Err(HardwareOptionsError::SamePort { device: s.clone() });
             }
             (None, Some(s), Some(d)) => Connection::Serial {
                 sdh: s.clone(),
@@ -143,7 +137,7 @@ impl HardwareArgs {
             },
         };
         if !(10..=60_000).contains(&self.read_timeout_ms) {
-            return Err(HardwareArgsError::OutOfRange {
+            return Err(HardwareOptionsError::OutOfRange {
                 flag: "read-timeout-ms",
                 min: "10".into(),
                 max: "60000".into(),
@@ -153,7 +147,7 @@ impl HardwareArgs {
         if !(self.tactile_boot_wait_s.is_finite()
             && (0.0..=120.0).contains(&self.tactile_boot_wait_s))
         {
-            return Err(HardwareArgsError::OutOfRange {
+            return Err(HardwareOptionsError::OutOfRange {
                 flag: "tactile-boot-wait-s",
                 min: "0".into(),
                 max: "120".into(),
@@ -201,9 +195,9 @@ mod tests {
 
     #[test]
     fn flag_combinations_are_checked() {
-        let base = HardwareArgs::default();
-        assert_eq!(base.validate(), Err(HardwareArgsError::NoConnection));
-        let tcp = HardwareArgs {
+        let base = HardwareOptions::default();
+        assert_eq!(base.validate(), Err(HardwareOptionsError::NoConnection));
+        let tcp = HardwareOptions {
             tcp: Some("127.0.0.1".into()),
             ..base.clone()
         };
@@ -215,36 +209,36 @@ mod tests {
                 ..
             })
         ));
-        let both = HardwareArgs {
+        let both = HardwareOptions {
             port: Some("/dev/ttyS0".into()),
             ..tcp.clone()
         };
-        assert_eq!(both.validate(), Err(HardwareArgsError::SerialAndTcp));
-        let half = HardwareArgs {
+        assert_eq!(both.validate(), Err(HardwareOptionsError::SerialAndTcp));
+        let half = HardwareOptions {
             port: Some("/dev/ttyS0".into()),
             ..base.clone()
         };
         assert_eq!(
             half.validate(),
-            Err(HardwareArgsError::MissingSerialPort {
+            Err(HardwareOptionsError::MissingSerialPort {
                 missing: "--tactile-port"
             })
         );
-        let same = HardwareArgs {
+        let same = HardwareOptions {
             tactile_port: Some("/dev/ttyS0".into()),
             ..half
         };
         assert!(matches!(
             same.validate(),
-            Err(HardwareArgsError::SamePort { .. })
+            Err(HardwareOptionsError::SamePort { .. })
         ));
-        let zero = HardwareArgs {
+        let zero = HardwareOptions {
             read_timeout_ms: 0,
             ..tcp
         };
         assert!(matches!(
             zero.validate(),
-            Err(HardwareArgsError::OutOfRange {
+            Err(HardwareOptionsError::OutOfRange {
                 flag: "read-timeout-ms",
                 ..
             })

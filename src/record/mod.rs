@@ -1,7 +1,6 @@
 //! rerun recordings of a run: the hand from its URDF, the object, contacts with friction
 //! cones, fingertip tactile images, step and physics time series, and the viewer layout.
 
-mod args;
 mod blueprint;
 mod draw;
 mod error;
@@ -11,10 +10,10 @@ mod paths;
 mod recorder;
 mod scene;
 mod setup;
+mod sink;
 mod tick;
 
 pub use crate::mesh::{StlError, parse_stl, read_stl};
-pub use args::{DEFAULT_CONNECT_URL, RerunArgs, RerunSink};
 pub use blueprint::blueprint;
 pub use draw::{
     MIN_DISPLAY_FULL_SCALE, cell_rgba, display_full_scale, friction_cone_strips, tactile_counts,
@@ -27,3 +26,4 @@ pub use recorder::{
     recording_id,
 };
 pub use scene::{ContactSample, ObjectVisual, SceneSetup, TickSample};
+pub use sink::{DEFAULT_CONNECT_URL, RerunSink};

@@ -1,10 +1,10 @@
-//! The [`Recorder`]: one rerun recording stream per run, opened from [`RerunArgs`].
+//! The [`Recorder`]: one rerun recording stream per run, opened on a [`RerunSink`].
 
-use super::args::{RerunArgs, RerunSink};
 use super::blueprint::blueprint;
 use super::error::RecordError;
 use super::hand_model::HandModel;
 use super::paths;
+use super::sink::RerunSink;
 use crate::controller::StepRecord;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::time::Duration;
@@ -52,13 +52,13 @@ pub fn recording_id(scenario_name: &str, seed: u64) -> String {
 }
 
 impl Recorder {
-    /// Open the sink `args` chose, or return `None` when it chose none.
-    pub fn from_args(
-        args: &RerunArgs,
+    /// Open `sink`, or return `None` when there is none (nothing is recorded).
+    pub fn open(
+        sink: Option<RerunSink>,
         scenario_name: &str,
         seed: u64,
     ) -> Result<Option<Recorder>, RecordError> {
-        let Some(sink) = args.sink() else {
+        let Some(sink) = sink else {
             return Ok(None);
         };
         let builder = RecordingStreamBuilder::new(APPLICATION_ID)
