@@ -6,7 +6,8 @@
 //! [`BackendFactory`] ([`execute_runs`], parallel), and written as one [`RunRow`] of
 //! `runs.csv`; [`Report`] summarises the rows (success rate with its Wilson interval, stop
 //! reasons, drops, Qc drop quantiles); an unmet row names its first event that went wrong
-//! ([`first_event`]).
+//! ([`first_event`]). [`Store`] owns the output folder (manifest, resume, shards) and
+//! [`merge`] combines the folders of a campaign's shards.
 
 mod execute;
 mod explain;
@@ -15,6 +16,7 @@ mod report;
 mod row;
 mod sample;
 mod spec;
+mod store;
 
 pub use execute::{BackendFactory, Halt, OpenFailure, execute_run, execute_runs};
 pub use explain::{FirstEvent, FirstEventKind, first_event};
@@ -29,4 +31,8 @@ pub use row::{
 pub use sample::{RunPlan, format_value, plan_run};
 pub use spec::{
     Campaign, CampaignError, Distribution, Varied, base_scenario, fingerprint, parse_campaign,
+};
+pub use store::{
+    InOrder, MANIFEST, Manifest, Merged, Opened, REPORT, ROWS, Shard, Store, StoreError, merge,
+    write_outputs,
 };

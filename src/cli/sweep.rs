@@ -1,22 +1,19 @@
 //! `sdh2 sweep`: run a campaign (in parallel, or one shard of it), resume it, merge shards.
 //!
-//! Output folder: `runs.csv` (one row per run, written in run order as runs finish),
-//! `report.json`, the figures,
-//! and `campaign.json`, which says which campaign, shard and backend the rows belong to so
-//! that `--resume` and `sweep merge` refuse rows of another campaign.
+//! The output folder (`runs.csv`, `report.json`, `campaign.json`) is `campaign::Store`'s;
+//! this command parses the flags, opens the backend, runs the campaign, adds the figures and
+//! prints the report.
 
 use super::backends::HardwareArgs;
 use super::backends::{Sdh2Factory, SimFactory};
 use super::{CliError, EXIT_BACKEND, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK};
 use crate::backend::BackendKind;
 use crate::campaign::{
-    BackendFactory, Campaign, Halt, Report, RowAppender, RunRow, RunStatus, Throughput,
-    execute_runs, fingerprint, header, peak_rss_mib, read_rows, write_rows,
+    BackendFactory, Campaign, Halt, Manifest, Report, RunRow, RunStatus, Shard, Store, Throughput,
+    execute_runs, fingerprint, header, peak_rss_mib,
 };
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -80,109 +77,26 @@ pub struct MergeArgs {
     pub out: PathBuf,
 }
 
-/// One shard: rows with run % count == index.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    /// I.
-    pub index: u64,
-    /// N.
-    pub count: u64,
-}
-
-/// Parse `I/N` with I < N.
+/// Parse `I/N` with I < N (the `--shard` flag).
 pub fn parse_shard(s: &str) -> Result<Shard, String> {
-    let (i, n) = s
-        .split_once('/')
-        .ok_or_else(|| format!("`{s}` is not I/N (e.g. 0/4)"))?;
-    let index: u64 = i
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{i}` in `{s}` is not a shard index"))?;
-    let count: u64 = n
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{n}` in `{s}` is not a shard count"))?;
-    if count == 0 || index >= count {
-        return Err(format!("shard {index}/{count}: needs 0 <= I < N"));
-    }
-    Ok(Shard { index, count })
+    Shard::parse(s)
 }
 
 fn bad(e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(e.to_string())
 }
 
-/// `DIR/campaign.json`: what the rows in DIR belong to.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct Manifest {
-    campaign: String,
-    campaign_file: String,
-    scenario: String,
-    backend: String,
-    shard: Option<Shard>,
-    columns: Vec<String>,
-    fingerprint: serde_json::Value,
-    /// `[report] grid` of the campaign: the two varied paths of the heat map.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    grid: Option<[String; 2]>,
-}
-
-const MANIFEST: &str = "campaign.json";
-const ROWS: &str = "runs.csv";
-const REPORT: &str = "report.json";
-
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
-}
-
-fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<(), CliError> {
-    let text = serde_json::to_string_pretty(v).map_err(bad)?;
-    std::fs::write(path, text + "\n")
-        .map_err(|e| bad(format!("{}: cannot write: {e}", path.display())))
-}
-
-/// Sorted by run index; a run that appears twice must be the same row but for `wall_s`.
-fn dedup(mut rows: Vec<RunRow>, origin: &str) -> Result<Vec<RunRow>, CliError> {
-    rows.sort_by_key(|r| r.run);
-    let mut out: Vec<RunRow> = Vec::with_capacity(rows.len());
-    for r in rows {
-        match out.last() {
-            Some(prev) if prev.run == r.run => {
-                let same = RunRow {
-                    wall_s: prev.wall_s,
-                    ..r.clone()
-                } == *prev;
-                if !same {
-                    return Err(bad(format!(
-                        "{origin}: run {} appears twice with different outcomes",
-                        r.run
-                    )));
-                }
-            }
-            _ => out.push(r),
-        }
-    }
-    Ok(out)
-}
-
-fn write_outputs(
+/// The campaign's figures beside its rows; every output file, rows and report first.
+fn with_figures(
     dir: &Path,
     manifest: &Manifest,
     rows: &[RunRow],
-    report: &Report,
+    written: [PathBuf; 2],
 ) -> Result<Vec<PathBuf>, CliError> {
-    let rows_path = dir.join(ROWS);
-    write_rows(&rows_path, &manifest.columns, rows)
-        .map_err(|e| bad(format!("{}: cannot write: {e}", rows_path.display())))?;
-    write_json(&dir.join(REPORT), report)?;
-    let paths: Vec<String> = manifest.columns
-        [2..manifest.columns.len() - crate::campaign::OUTCOME_COLUMNS.len()]
-        .to_vec();
+    let paths = manifest.varied_paths();
     let figures =
         crate::plot::write_campaign_figures(rows, &paths, dir, &manifest.campaign).map_err(bad)?;
-    let mut files = vec![rows_path, dir.join(REPORT)];
+    let mut files = written.to_vec();
     files.extend(figures);
     if let Some([x, y]) = &manifest.grid {
         let column = |p: &String| paths.iter().position(|q| q == p);
@@ -261,76 +175,34 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
         fingerprint: fingerprint(&campaign),
         grid: campaign.grid.clone(),
     };
-    std::fs::create_dir_all(dir).map_err(|e| {
-        bad(format!(
-            "{}: cannot create the output folder: {e}",
-            dir.display()
-        ))
-    })?;
-    let rows_path = dir.join(ROWS);
-    let manifest_path = dir.join(MANIFEST);
-    let mut done: Vec<RunRow> = Vec::new();
-    if rows_path.exists() {
-        if !args.resume {
-            return Err(bad(format!(
-                "{} exists: pass --resume to continue that campaign, or choose another --out",
-                rows_path.display()
-            )));
-        }
-        let old: Manifest = read_json(&manifest_path)?;
-        if old.fingerprint != manifest.fingerprint
-            || old.shard != manifest.shard
-            || old.backend != manifest.backend
-        {
-            return Err(bad(format!(
-                "{}: the rows there belong to another campaign, shard or backend ({}, shard {}, {}); choose another --out",
-                dir.display(),
-                old.campaign,
-                old.shard
-                    .map_or_else(|| "all".to_owned(), |s| format!("{}/{}", s.index, s.count)),
-                old.backend
-            )));
-        }
-        let (rows, truncated) = read_rows(&rows_path, &manifest.columns).map_err(bad)?;
-        if truncated {
-            eprintln!(
-                "sdh2 sweep: {}: dropped a last row that was cut off; that run is carried out again",
-                rows_path.display()
-            );
-        }
-        done = dedup(rows, &rows_path.display().to_string())?;
-        // Rewrite without a cut-off tail before appending.
-        write_rows(&rows_path, &manifest.columns, &done)
-            .map_err(|e| bad(format!("{}: cannot write: {e}", rows_path.display())))?;
+    let opened = Store::open(dir, manifest, args.resume).map_err(bad)?;
+    let store = opened.store;
+    let rows_path = store.rows_path();
+    if opened.truncated {
+        eprintln!(
+            "sdh2 sweep: {}: dropped a last row that was cut off; that run is carried out again",
+            rows_path.display()
+        );
     }
-    write_json(&manifest_path, &manifest)?;
-    let in_shard = |r: u64| args.shard.is_none_or(|s| r % s.count == s.index);
-    let done_set: std::collections::BTreeSet<u64> = done.iter().map(|r| r.run).collect();
-    let todo: Vec<u64> = (0..campaign.runs)
-        .filter(|&r| in_shard(r) && !done_set.contains(&r))
-        .collect();
-    let planned = (0..campaign.runs).filter(|&r| in_shard(r)).count() as u64;
+    let todo = store.todo(campaign.runs);
+    let planned = (0..campaign.runs)
+        .filter(|&r| Shard::holds(args.shard, r))
+        .count() as u64;
     let jobs = args.jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         usize::from,
     );
     let jobs = if factory.parallel() { jobs } else { 1 };
-    if !done.is_empty() {
+    if !store.done().is_empty() {
         eprintln!(
             "sdh2 sweep: resuming: {} of {planned} runs already in {}, {} to go",
-            done.len(),
+            store.done().len(),
             rows_path.display(),
             todo.len()
         );
     }
 
-    let appender = Mutex::new(InOrder {
-        rows: RowAppender::open(&rows_path, &manifest.columns)
-            .map_err(|e| bad(format!("{}: cannot write: {e}", rows_path.display())))?,
-        order: &todo,
-        next: 0,
-        waiting: BTreeMap::new(),
-    });
+    let appender = Mutex::new(store.appender(&todo).map_err(bad)?);
     let write_error: Mutex<Option<String>> = Mutex::new(None);
     let failed = |e: String| {
         if let Ok(mut w) = write_error.lock() {
@@ -368,9 +240,8 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
         return Err(bad(e));
     }
 
-    let (rows, _) = read_rows(&rows_path, &manifest.columns).map_err(bad)?;
-    let rows = dedup(rows, &rows_path.display().to_string())?;
-    let executed = rows.len().saturating_sub(done.len()) as u64;
+    let rows = store.rows().map_err(bad)?;
+    let executed = rows.len().saturating_sub(store.done().len()) as u64;
     let throughput = Throughput::new(executed, elapsed_s, jobs, peak_rss_mib());
     let report = Report::new(
         &campaign.name,
@@ -381,7 +252,8 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
         &rows,
         throughput,
     );
-    let files = write_outputs(dir, &manifest, &rows, &report)?;
+    let written = store.write(&rows, &report).map_err(bad)?;
+    let files = with_figures(dir, store.manifest(), &rows, written)?;
     print_outputs(&report, &files);
     match halt {
         Halt::Completed => Ok(verdict(&report)),
@@ -465,37 +337,6 @@ fn only(
     }
 }
 
-/// Appends rows to `runs.csv` in run order: a row that finishes before an earlier run waits
-/// in memory until that run's row is written (at most `jobs - 1` rows wait).
-struct InOrder<'a> {
-    rows: RowAppender,
-    order: &'a [u64],
-    next: usize,
-    waiting: BTreeMap<u64, RunRow>,
-}
-
-impl InOrder<'_> {
-    fn push(&mut self, row: RunRow) -> std::io::Result<()> {
-        self.waiting.insert(row.run, row);
-        while let Some(row) = self
-            .order
-            .get(self.next)
-            .and_then(|r| self.waiting.remove(r))
-        {
-            self.rows.append(&row)?;
-            self.next += 1;
-        }
-        Ok(())
-    }
-
-    fn flush_waiting(&mut self) -> std::io::Result<()> {
-        for (_, row) in std::mem::take(&mut self.waiting) {
-            self.rows.append(&row)?;
-        }
-        Ok(())
-    }
-}
-
 fn progress_bar(len: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
@@ -510,108 +351,11 @@ fn progress_bar(len: u64) -> ProgressBar {
 }
 
 fn merge(m: &MergeArgs) -> Result<u8, CliError> {
-    let mut manifests: Vec<(PathBuf, Manifest)> = Vec::new();
-    for d in &m.dirs {
-        manifests.push((d.clone(), read_json(&d.join(MANIFEST))?));
+    let merged = crate::campaign::merge(&m.dirs, &m.out).map_err(bad)?;
+    for note in &merged.notes {
+        eprintln!("sdh2 sweep merge: {note}");
     }
-    let (first_dir, first) = &manifests[0];
-    for (d, mf) in &manifests[1..] {
-        if mf.fingerprint != first.fingerprint || mf.backend != first.backend {
-            return Err(bad(format!(
-                "{} and {} hold different campaigns or backends ({} on {} vs {} on {})",
-                first_dir.display(),
-                d.display(),
-                first.campaign,
-                first.backend,
-                mf.campaign,
-                mf.backend
-            )));
-        }
-    }
-    let mut rows = Vec::new();
-    let mut elapsed_s = 0.0;
-    let mut executed = 0;
-    let mut jobs = 1;
-    let mut rss: Option<f64> = None;
-    for (d, _) in &manifests {
-        let (r, truncated) = read_rows(&d.join(ROWS), &first.columns).map_err(bad)?;
-        if truncated {
-            eprintln!(
-                "sdh2 sweep merge: {}: dropped a last row that was cut off",
-                d.join(ROWS).display()
-            );
-        }
-        rows.extend(r);
-        if let Ok(rep) = read_json::<Report>(&d.join(REPORT)) {
-            elapsed_s += rep.throughput.elapsed_s;
-            executed += rep.throughput.runs_executed;
-            jobs = jobs.max(rep.throughput.jobs);
-            rss = match (rss, rep.throughput.peak_rss_mib) {
-                (Some(a), Some(b)) => Some(a.max(b)),
-                (a, b) => a.or(b),
-            };
-        }
-    }
-    let rows = dedup(rows, "the merged folders")?;
-    let out_rows = m.out.join(ROWS);
-    if out_rows.exists() {
-        return Err(bad(format!(
-            "{} exists: choose an empty --out for the merge",
-            out_rows.display()
-        )));
-    }
-    std::fs::create_dir_all(&m.out).map_err(|e| {
-        bad(format!(
-            "{}: cannot create the output folder: {e}",
-            m.out.display()
-        ))
-    })?;
-    let runs = first
-        .fingerprint
-        .get("runs")
-        .and_then(serde_json::Value::as_u64)
-        .unwrap_or(rows.len() as u64);
-    let min_rate = first
-        .fingerprint
-        .get("min_success_rate")
-        .and_then(serde_json::Value::as_f64);
-    if (rows.len() as u64) < runs {
-        let present: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.run).collect();
-        let missing: Vec<u64> = (0..runs).filter(|r| !present.contains(r)).collect();
-        eprintln!(
-            "sdh2 sweep merge: warning: {} of {runs} runs are missing (first: {:?}); the report covers the rows present",
-            missing.len(),
-            &missing[..missing.len().min(10)]
-        );
-    }
-    let throughput = Throughput::new(executed, elapsed_s, jobs, rss);
-    let report = Report::new(
-        &first.campaign,
-        &first.scenario,
-        &first.backend,
-        runs,
-        min_rate,
-        &rows,
-        throughput,
-    );
-    let manifest = Manifest {
-        shard: None,
-        ..first.clone()
-    };
-    write_json(&m.out.join(MANIFEST), &manifest)?;
-    let files = write_outputs(&m.out, &manifest, &rows, &report)?;
-    print_outputs(&report, &files);
-    let shard_counts: BTreeMap<u64, usize> = manifests
-        .iter()
-        .filter_map(|(_, mf)| mf.shard.map(|s| s.count))
-        .fold(BTreeMap::new(), |mut m, n| {
-            *m.entry(n).or_insert(0) += 1;
-            m
-        });
-    if shard_counts.len() > 1 {
-        eprintln!(
-            "sdh2 sweep merge: note: the folders come from different shard counts ({shard_counts:?})"
-        );
-    }
-    Ok(verdict(&report))
+    let files = with_figures(&m.out, &merged.manifest, &merged.rows, merged.files)?;
+    print_outputs(&merged.report, &files);
+    Ok(verdict(&merged.report))
 }
