@@ -11,10 +11,10 @@ use sdh2_testbed::record::mcap::{PASCAL_PER_COUNT, PRESSURE_SENSOR_NAMES, ROS_JO
 use sdh2_testbed::runner::{RunObserver, TickInfo, run};
 use sdh2_testbed::scenario::Scenario;
 use sdh2_testbed::tactile::{MatrixLayout, TactileFrame};
-use std::path::Path;
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use support::cli::{root, sdh2, text};
+use support::mcap::{array, decode, f64s, strs, u16s, u64_of};
 
 const SCENARIO: &str = "scenarios/cylinder_stop_request.toml";
 /// The tick whose frame is compared: late enough for the fingertips to be pressed (the hold after the stop).
@@ -56,22 +56,6 @@ fn in_process_run() -> Capture {
     cap
 }
 
-fn decode(file: &Path) -> serde_json::Value {
-    let out = Command::new("python3")
-        .arg(root().join("tests/support/mcap_decode.py"))
-        .arg(file)
-        .arg(TICK.to_string())
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "the decoders refused the file (pip install mcap mcap-ros2-support rosbags, as \
-         .ci/run does):\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
 #[test]
 fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -85,11 +69,11 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let cap = in_process_run();
     assert!(cap.ticks > TICK && cap.steps.len() > 5 && cap.object_seen);
-    let got = decode(&file);
+    let got = decode(&file, TICK);
 
     assert_eq!(got["profile"], "ros2");
     // Every topic, with its type and encoding, and the counts of the run.
-    let topics = got["topics"].as_object().unwrap();
+    let topics = got["topics"].as_object().expect("topics by name");
     assert_eq!(topics.len(), TOPICS.len(), "{topics:?}");
     for (topic, ty) in TOPICS {
         let t = &topics[topic];
@@ -105,12 +89,7 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     }
 
     // The node's joint names in its order; radians of the axes it maps them to.
-    let names: Vec<&str> = got["joint_names"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap())
-        .collect();
+    let names = strs(&got["joint_names"]);
     assert_eq!(
         names,
         [
@@ -124,12 +103,7 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
         ]
     );
     let q = &cap.joints[TICK];
-    let positions: Vec<f64> = got["positions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let positions = f64s(&got["positions"]);
     let expected: Vec<f64> = ROS_JOINTS.iter().map(|(_, a)| q.get(*a)).collect();
     assert_eq!(positions, expected);
     assert_eq!(got["velocity_len"], 0);
@@ -141,19 +115,14 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
         frame.cells.iter().any(|&c| c > 0),
         "tick {TICK} has a pressed frame"
     );
-    let tactile = got["tactile"].as_array().unwrap();
+    let tactile = array(&got["tactile"]);
     assert_eq!(tactile.len(), 6);
     for (i, (m, dsa)) in tactile.iter().zip([2usize, 3, 4, 5, 0, 1]).enumerate() {
         let layout = MatrixLayout::of(dsa).unwrap();
         assert_eq!(m["matrix_id"], i);
         assert_eq!(m["cells_x"], 6);
         assert_eq!(m["cells_y"], if dsa % 2 == 0 { 14 } else { 13 });
-        let cells: Vec<u16> = m["tactile_array"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_u64().unwrap() as u16)
-            .collect();
+        let cells = u16s(&m["tactile_array"]);
         assert_eq!(
             cells,
             frame.matrix(&layout),
@@ -162,16 +131,11 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     }
     // Pressures by DSA index, in pascals as the node converts (0.000473 N/mm^2 per 592.1).
     assert!((PASCAL_PER_COUNT - 0.798_851_545).abs() < 1e-9);
-    let pressure = got["pressure"].as_array().unwrap();
+    let pressure = array(&got["pressure"]);
     for (m, p) in pressure.iter().enumerate() {
         assert_eq!(p["sensor_name"], PRESSURE_SENSOR_NAMES[m]);
         let layout = MatrixLayout::of(m).unwrap();
-        let pa: Vec<f64> = p["pressure"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
+        let pa = f64s(&p["pressure"]);
         let want: Vec<f64> = frame
             .matrix(&layout)
             .iter()
@@ -183,12 +147,7 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
         }
     }
     // /tf: every link of the hand model and the object, from the world frame, unit rotations.
-    let children: Vec<&str> = got["tf_children"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_str().unwrap())
-        .collect();
+    let children = strs(&got["tf_children"]);
     for link in [
         "sdh_palm_link",
         "f1_distal_link",
@@ -202,29 +161,24 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
         );
     }
     assert_eq!(got["tf_parents"], serde_json::json!(["world"]));
-    for n in got["tf_quat_norms"].as_array().unwrap() {
-        assert!((n.as_f64().unwrap() - 1.0).abs() < 1e-9);
+    for n in f64s(&got["tf_quat_norms"]) {
+        assert!((n - 1.0).abs() < 1e-9, "{n}");
     }
     let contacts = &got["contacts"];
     assert_eq!(
         contacts["fields"],
         serde_json::json!(["x", "y", "z", "force_n"])
     );
-    assert_eq!(
-        contacts["bytes"].as_u64().unwrap(),
-        16 * contacts["width"].as_u64().unwrap()
-    );
+    assert_eq!(u64_of(&contacts["bytes"]), 16 * u64_of(&contacts["width"]));
     // Steps: every accepted step, in order, with its Qc and contact distance.
-    let steps = got["steps"].as_array().unwrap();
+    let steps = array(&got["steps"]);
     for (s, r) in steps.iter().zip(&cap.steps) {
         assert_eq!(s["k"], r.k);
         assert_eq!(s["qc"].as_f64(), Some(r.qc));
         assert_eq!(s["distance_mm"].as_f64(), Some(r.distance_mm));
     }
     // Stamped on the simulated clock: the first tick at 0, the last at the run's end.
-    let jt = got["log_times"]["/sdh_controller/joint_states"]
-        .as_array()
-        .unwrap();
+    let jt = array(&got["log_times"]["/sdh_controller/joint_states"]);
     assert_eq!(jt[0], 0);
     let period_ns = 10_000_000u64; // the scenario's 10 ms control period
     assert_eq!(jt[1].as_u64(), Some(period_ns * (cap.ticks as u64 - 1)));
@@ -317,23 +271,10 @@ fn the_emulator_records_what_it_serves() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("emulate.mcap"));
-    let out = Command::new("python3")
-        .arg(root().join("tests/support/mcap_decode.py"))
-        .arg(&file)
-        .arg("5")
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let got = decode(&file, 5);
     assert_eq!(got["profile"], "ros2");
-    let topics = got["topics"].as_object().unwrap();
-    let ticks = topics["/sdh_controller/joint_states"]["count"]
-        .as_u64()
-        .unwrap();
+    let topics = got["topics"].as_object().expect("topics by name");
+    let ticks = u64_of(&topics["/sdh_controller/joint_states"]["count"]);
     // 2.5 s of wall clock at time scale 1, less the start-up: at least 1 s of samples.
     assert!(ticks >= 100, "{ticks} samples");
     for topic in [
@@ -347,12 +288,10 @@ fn the_emulator_records_what_it_serves() {
     // No client moved the hand: no controller steps.
     assert!(!topics.contains_key("/sdh2/step"));
     assert_eq!(got["joint_names"][0], "sdh_knuckle_joint");
-    assert_eq!(got["tactile"].as_array().unwrap().len(), 6);
+    assert_eq!(array(&got["tactile"]).len(), 6);
     // One sample per 10 ms slot of the emulator's clock: n samples span more than n - 2 slots.
-    let jt = got["log_times"]["/sdh_controller/joint_states"]
-        .as_array()
-        .unwrap();
-    let span_ns = jt[1].as_u64().unwrap() - jt[0].as_u64().unwrap();
+    let jt = array(&got["log_times"]["/sdh_controller/joint_states"]);
+    let span_ns = u64_of(&jt[1]) - u64_of(&jt[0]);
     assert!(
         span_ns >= 10_000_000 * (ticks - 2),
         "{ticks} samples over {span_ns} ns"

@@ -70,12 +70,41 @@ pub fn scene(scenario: &Scenario) -> SceneSetup {
     }
 }
 
-/// Forwards a run to a recorder; keeps the first recording error (the run goes on, the error
-/// is reported at the end).
+/// The first error of a sink that a run keeps feeding: the run goes on, and the error is
+/// reported once at the end.
+#[derive(Debug)]
+pub struct FirstError<E>(Option<E>);
+
+impl<E> Default for FirstError<E> {
+    fn default() -> Self {
+        FirstError(None)
+    }
+}
+
+impl<E> FirstError<E> {
+    /// Keep `r`'s error unless an earlier one is kept.
+    pub fn keep(&mut self, r: Result<(), E>) {
+        if let (Err(e), None) = (r, &self.0) {
+            self.0 = Some(e);
+        }
+    }
+
+    /// An error was kept.
+    pub fn is_set(&self) -> bool {
+        self.0.is_some()
+    }
+
+    /// The kept error.
+    pub fn into_inner(self) -> Option<E> {
+        self.0
+    }
+}
+
+/// Forwards a run to a recorder; keeps the first recording error and logs on after it.
 pub struct RecordingObserver<'a> {
     recorder: &'a mut Recorder,
     /// The first error, if any.
-    pub error: Option<RecordError>,
+    pub error: FirstError<RecordError>,
 }
 
 impl<'a> RecordingObserver<'a> {
@@ -83,13 +112,7 @@ impl<'a> RecordingObserver<'a> {
     pub fn new(recorder: &'a mut Recorder) -> Self {
         RecordingObserver {
             recorder,
-            error: None,
-        }
-    }
-
-    fn keep(&mut self, r: Result<(), RecordError>) {
-        if let (Err(e), None) = (r, &self.error) {
-            self.error = Some(e);
+            error: FirstError::default(),
         }
     }
 }
@@ -105,22 +128,19 @@ impl RunObserver for RecordingObserver<'_> {
             object: t.object,
             solver_contacts: t.ground_truth,
         };
-        let r = self.recorder.log_tick(&sample);
-        self.keep(r);
+        self.error.keep(self.recorder.log_tick(&sample));
     }
 
     fn on_step(&mut self, step: &StepRecord) {
-        let r = self.recorder.log_step(step);
-        self.keep(r);
+        self.error.keep(self.recorder.log_step(step));
     }
 }
 
-/// Forwards a run to an MCAP export; keeps the first error (the run goes on, the error is
-/// reported at the end).
+/// Forwards a run to an MCAP export; keeps the first error and writes nothing after it.
 pub struct McapObserver<'a> {
     recorder: &'a mut McapRecorder,
     /// The first error, if any.
-    pub error: Option<McapExportError>,
+    pub error: FirstError<McapExportError>,
 }
 
 impl<'a> McapObserver<'a> {
@@ -128,14 +148,14 @@ impl<'a> McapObserver<'a> {
     pub fn new(recorder: &'a mut McapRecorder) -> Self {
         McapObserver {
             recorder,
-            error: None,
+            error: FirstError::default(),
         }
     }
 }
 
 impl RunObserver for McapObserver<'_> {
     fn on_tick(&mut self, t: &TickInfo<'_>) {
-        if self.error.is_some() {
+        if self.error.is_set() {
             return;
         }
         let sample = TickSample {
@@ -147,9 +167,7 @@ impl RunObserver for McapObserver<'_> {
             object: t.object,
             solver_contacts: t.ground_truth,
         };
-        if let Err(e) = self.recorder.log_tick(&sample) {
-            self.error = Some(e);
-        }
+        self.error.keep(self.recorder.log_tick(&sample));
     }
 
     fn on_step(&mut self, step: &StepRecord) {

@@ -104,8 +104,8 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> 
         &mut (&mut progress, (&mut rec, &mut mcap_observer)),
         &cancel,
     );
-    let record_error = rec.and_then(|r| r.error);
-    let mcap_error = mcap_observer.and_then(|m| m.error);
+    let record_error = rec.and_then(|r| r.error.into_inner());
+    let mcap_error = mcap_observer.and_then(|m| m.error.into_inner());
     let outcome =
         outcome.map_err(|e| CliError::Backend(format!("{} backend: {e}", kind.name())))?;
     if let Some(e) = record_error {
