@@ -4,7 +4,7 @@
 
 mod support;
 
-use sdh2_testbed::backend::{BackendError, HandBackend};
+use sdh2_testbed::backend::{BackendError, GroundTruth, HandBackend};
 use sdh2_testbed::emulator::{
     EmulateOptions, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
     spawn_with_factory,
@@ -103,6 +103,9 @@ fn a_sequential_move_on_the_kinematic_hand_ends_with_the_axes_at_their_targets()
 /// A hand whose encoders read just outside the limits at the parked thumb and at axis 0 (as
 /// the simulator's thumb does: -90.0009 deg).
 struct PastTheLimits;
+
+/// No ground truth: a real hand's answers.
+impl GroundTruth for PastTheLimits {}
 
 impl HandBackend for PastTheLimits {
     fn name(&self) -> &'static str {

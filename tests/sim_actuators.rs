@@ -4,7 +4,7 @@
 //!
 //! Run with `cargo test --release --test sim_actuators`.
 
-use sdh2_testbed::backend::HandBackend;
+use sdh2_testbed::backend::{GroundTruth, HandBackend};
 use sdh2_testbed::hand::{Axis, JointVector};
 use sdh2_testbed::sim::{MotorOptions, PadOptions, SimConfig, SimHand};
 

@@ -3,7 +3,7 @@
 //!
 //! Run with `cargo test --release --test sim_hand`.
 
-use sdh2_testbed::backend::HandBackend;
+use sdh2_testbed::backend::{GroundTruth, HandBackend};
 use sdh2_testbed::hand::{Finger, JointLimits, JointVector};
 use sdh2_testbed::kinematics::{CGX_MAX_MM, Vec2, fk};
 use sdh2_testbed::sim::{HandModel, ObjectShape, SimConfig, SimHand, axis_joint_name};

@@ -55,11 +55,9 @@ pub enum BackendError {
     /// A command was refused by a safety check before it reached the device.
     #[error(transparent)]
     Safety(#[from] SafetyError),
-    /// The backend cannot do what was asked.
-    #[error("the {backend} backend does not support {what}")]
+    /// The backend cannot do what was asked (its name is the caller's to add).
+    #[error("the backend does not support {what}")]
     Unsupported {
-        /// Backend name.
-        backend: &'static str,
         /// The capability.
         what: &'static str,
     },
@@ -110,12 +108,16 @@ pub enum Disturbance {
     },
 }
 
-/// The capabilities every hand backend offers. All angles are radians, all 7 axes always.
+/// The capabilities every hand has, real or simulated. All angles are radians, all 7 axes
+/// always.
 ///
 /// Time belongs to the caller: `advance` moves the backend forward by `dt_s` (the simulator
 /// steps its physics, the hardware waits for the next control cycle). No backend type leaks
-/// into this signature.
-pub trait HandBackend {
+/// into this signature. What only a simulator knows or can do is [`GroundTruth`], which every
+/// backend answers (a real hand with its defaults: nothing known, no disturbances), so the
+/// runner and the recorders use it wherever there is one.
+#[auto_impl::auto_impl(&mut, Box)]
+pub trait HandBackend: GroundTruth {
     /// Short name ("sim", "sdh2").
     fn name(&self) -> &'static str;
     /// The position limits the backend enforces.
@@ -132,6 +134,14 @@ pub trait HandBackend {
     fn stop(&mut self) -> Result<(), BackendError>;
     /// Time elapsed on the backend's own clock since it was created, s.
     fn elapsed_s(&self) -> f64;
+}
+
+/// What a simulator knows and can do beyond the hand's capabilities: the object's ground
+/// truth, the physics engine's contacts, the sensor model's imperfections, and disturbances.
+/// For plots, recordings and explaining failures, never for control. The defaults are a real
+/// hand's answers.
+#[auto_impl::auto_impl(&mut, Box)]
+pub trait GroundTruth {
     /// Ground truth of the object, if the backend knows it.
     fn object_state(&self) -> Option<ObjectState> {
         None
@@ -139,7 +149,6 @@ pub trait HandBackend {
     /// Apply a disturbance to the object, if the backend can.
     fn disturb(&mut self, _d: Disturbance) -> Result<(), BackendError> {
         Err(BackendError::Unsupported {
-            backend: self.name(),
             what: "disturbances",
         })
     }
@@ -155,41 +164,74 @@ pub trait HandBackend {
     }
 }
 
-impl<B: HandBackend + ?Sized> HandBackend for Box<B> {
-    fn name(&self) -> &'static str {
-        (**self).name()
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A hand that stands still, with (`truth`) or without ground truth.
+    struct Still {
+        truth: bool,
     }
-    fn joint_limits(&self) -> JointLimits {
-        (**self).joint_limits()
+
+    impl HandBackend for Still {
+        fn name(&self) -> &'static str {
+            "still"
+        }
+        fn joint_limits(&self) -> JointLimits {
+            JointLimits::sdh2()
+        }
+        fn read_joints(&mut self) -> Result<JointVector, BackendError> {
+            Ok(JointVector::ZERO)
+        }
+        fn command_targets(&mut self, _: &JointVector) -> Result<(), BackendError> {
+            Ok(())
+        }
+        fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
+            Ok(TactileFrame::default())
+        }
+        fn advance(&mut self, _: f64) -> Result<(), BackendError> {
+            Ok(())
+        }
+        fn stop(&mut self) -> Result<(), BackendError> {
+            Ok(())
+        }
+        fn elapsed_s(&self) -> f64 {
+            0.0
+        }
     }
-    fn read_joints(&mut self) -> Result<JointVector, BackendError> {
-        (**self).read_joints()
+
+    impl GroundTruth for Still {
+        fn object_state(&self) -> Option<ObjectState> {
+            self.truth.then_some(ObjectState {
+                position_mm: [1.0, 2.0, 3.0],
+                orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+                velocity_mm_s: [0.0; 3],
+            })
+        }
     }
-    fn command_targets(&mut self, targets: &JointVector) -> Result<(), BackendError> {
-        (**self).command_targets(targets)
-    }
-    fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
-        (**self).read_tactile()
-    }
-    fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
-        (**self).advance(dt_s)
-    }
-    fn stop(&mut self) -> Result<(), BackendError> {
-        (**self).stop()
-    }
-    fn elapsed_s(&self) -> f64 {
-        (**self).elapsed_s()
-    }
-    fn object_state(&self) -> Option<ObjectState> {
-        (**self).object_state()
-    }
-    fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
-        (**self).disturb(d)
-    }
-    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
-        (**self).ground_truth_contacts()
-    }
-    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
-        (**self).strongest_imperfection(matrix)
+
+    #[test]
+    fn a_boxed_backend_forwards_both_capabilities() {
+        let mut with: Box<dyn HandBackend> = Box::new(Still { truth: true });
+        assert_eq!(with.name(), "still");
+        assert_eq!(
+            with.object_state().map(|o| o.position_mm),
+            Some([1.0, 2.0, 3.0])
+        );
+        let without: Box<dyn HandBackend> = Box::new(Still { truth: false });
+        assert_eq!(without.object_state(), None);
+        // The defaults are a real hand's answers.
+        assert!(with.ground_truth_contacts().is_empty());
+        assert_eq!(with.strongest_imperfection(0), None);
+        assert!(matches!(
+            with.disturb(Disturbance::Impulse {
+                impulse_ns: [0.0; 3]
+            }),
+            Err(BackendError::Unsupported {
+                what: "disturbances"
+            })
+        ));
+        let by_ref: &mut dyn HandBackend = &mut *with;
+        assert!(by_ref.object_state().is_some());
     }
 }

@@ -1,6 +1,6 @@
 //! Safety as a wrapper: joint limits and a per-command step bound, for any backend.
 
-use super::{BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState};
+use super::{BackendError, Disturbance, GroundTruth, GroundTruthContact, HandBackend, ObjectState};
 use crate::hand::{Axis, JointLimits, JointVector};
 use crate::tactile::{Imperfection, TactileFrame};
 use thiserror::Error;
@@ -136,6 +136,9 @@ impl<B: HandBackend> HandBackend for SafeHand<B> {
     fn elapsed_s(&self) -> f64 {
         self.inner.elapsed_s()
     }
+}
+
+impl<B: HandBackend> GroundTruth for SafeHand<B> {
     fn object_state(&self) -> Option<ObjectState> {
         self.inner.object_state()
     }

@@ -1,7 +1,7 @@
 //! A physics-free stand-in hand for fast link tests: joints follow their targets with a
 //! first-order lag, and each finger's distal pad reports a blob once the finger closes.
 
-use crate::backend::{BackendError, HandBackend};
+use crate::backend::{BackendError, GroundTruth, HandBackend};
 use crate::hand::{Axis, Finger, JointLimits, JointVector, PadPart};
 use crate::tactile::{MatrixLayout, TactileFrame};
 
@@ -29,6 +29,9 @@ impl KinematicHand {
         }
     }
 }
+
+/// No ground truth: a real hand's answers.
+impl GroundTruth for KinematicHand {}
 
 impl HandBackend for KinematicHand {
     fn name(&self) -> &'static str {

@@ -7,7 +7,7 @@ use super::options::{Connection, HardwareConfig, HardwareOptions, Sdh2Settings};
 use super::sdh::link::{LinkStats, SdhLink};
 use super::sdh::types::{AxisState, ControllerKind, VelocityProfile};
 use super::transport::{SerialTransport, TcpTransport, Transport, TransportError};
-use crate::backend::{BackendError, HandBackend, SafetyError};
+use crate::backend::{BackendError, GroundTruth, HandBackend, SafetyError};
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::tactile::TactileFrame;
 use std::time::{Duration, Instant};
@@ -315,6 +315,9 @@ fn shutdown_joints(sdh: &mut SdhLink) -> Result<(), LinkError> {
     sdh.set_attempts(super::sdh::link::ATTEMPTS);
     result
 }
+
+/// No ground truth: a real hand's answers.
+impl GroundTruth for Sdh2Hand {}
 
 impl HandBackend for Sdh2Hand {
     fn name(&self) -> &'static str {

@@ -225,9 +225,10 @@ fn fire<B: HandBackend + ?Sized>(
             .disturb(d)
         {
             Ok(()) => Ok(what),
-            Err(BackendError::Unsupported { backend, what: cap }) => {
+            Err(BackendError::Unsupported { what: cap }) => {
                 warnings.push(format!(
-                    "the {backend} backend does not support {cap}: `{what}` skipped"
+                    "the {} backend does not support {cap}: `{what}` skipped",
+                    backend.name()
                 ));
                 Ok(format!("{what} (skipped)"))
             }

@@ -661,7 +661,9 @@ impl HandBackend for SimHand {
     fn elapsed_s(&self) -> f64 {
         self.steps as f64 * self.config.physics.dt_s
     }
+}
 
+impl crate::backend::GroundTruth for SimHand {
     fn object_state(&self) -> Option<ObjectState> {
         Some(self.object_pose())
     }
