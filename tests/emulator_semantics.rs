@@ -4,26 +4,26 @@
 
 mod support;
 
-use sdh2_testbed::backend::{BackendError, HandBackend};
+use sdh2_testbed::backend::{BackendError, GroundTruth, HandBackend};
 use sdh2_testbed::emulator::{
-    EmulateArgs, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
+    EmulateOptions, EmulatorHandle, KinematicHand, POSITION_TOLERANCE_DEG, SETTLE_S, VirtualSdh,
     spawn_with_factory,
 };
 use sdh2_testbed::hand::{JointLimits, JointVector};
-use sdh2_testbed::hw::sdh_binary::{BinaryCommand, BinaryRequest};
-use sdh2_testbed::hw::sdh_link::SdhLink;
-use sdh2_testbed::hw::sdh_types::AxisState;
+use sdh2_testbed::hw::sdh::binary::{BinaryCommand, BinaryRequest};
+use sdh2_testbed::hw::sdh::link::SdhLink;
+use sdh2_testbed::hw::sdh::types::AxisState;
 use sdh2_testbed::hw::transport::TcpTransport;
 use sdh2_testbed::tactile::TactileFrame;
 use std::time::Duration;
 
 const STEP_S: f64 = 0.002;
 
-fn emulate_args(kinematic: bool, keep_state: bool) -> EmulateArgs {
-    EmulateArgs {
+fn emulate_args(kinematic: bool, keep_state: bool) -> EmulateOptions {
+    EmulateOptions {
         keep_state,
         kinematic,
-        ..EmulateArgs::loopback(None)
+        ..EmulateOptions::loopback(None)
     }
 }
 
@@ -103,6 +103,9 @@ fn a_sequential_move_on_the_kinematic_hand_ends_with_the_axes_at_their_targets()
 /// A hand whose encoders read just outside the limits at the parked thumb and at axis 0 (as
 /// the simulator's thumb does: -90.0009 deg).
 struct PastTheLimits;
+
+/// No ground truth: a real hand's answers.
+impl GroundTruth for PastTheLimits {}
 
 impl HandBackend for PastTheLimits {
     fn name(&self) -> &'static str {

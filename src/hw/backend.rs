@@ -1,13 +1,13 @@
 //! `Sdh2Hand`: the real SDH2 (or the virtual one) behind the [`HandBackend`] trait.
 
-use super::dsa::Acquisition;
-use super::dsa_link::{DsaInfo, DsaLink, DsaStats};
+use super::dsa::link::{DsaInfo, DsaLink, DsaStats};
+use super::dsa::packet::Acquisition;
 use super::link_error::LinkError;
-use super::options::{Connection, HardwareArgs, HardwareConfig, Sdh2Settings};
-use super::sdh_link::{LinkStats, SdhLink};
-use super::sdh_types::{AxisState, ControllerKind, VelocityProfile};
+use super::options::{Connection, HardwareConfig, HardwareOptions, Sdh2Settings};
+use super::sdh::link::{LinkStats, SdhLink};
+use super::sdh::types::{AxisState, ControllerKind, VelocityProfile};
 use super::transport::{SerialTransport, TcpTransport, Transport, TransportError};
-use crate::backend::{BackendError, HandBackend, SafetyError};
+use crate::backend::{BackendError, GroundTruth, HandBackend, SafetyError};
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::tactile::TactileFrame;
 use std::time::{Duration, Instant};
@@ -117,8 +117,11 @@ fn clamp_actual(limits: &JointLimits, deg: [f64; NUM_AXES]) -> JointVector {
 
 impl Sdh2Hand {
     /// Validate `args` and connect. Validation errors surface as a communication error here;
-    /// call [`HardwareArgs::validate`] first to report them as usage errors.
-    pub fn connect(args: &HardwareArgs, settings: &Sdh2Settings) -> Result<Sdh2Hand, BackendError> {
+    /// call [`HardwareOptions::validate`] first to report them as usage errors.
+    pub fn connect(
+        args: &HardwareOptions,
+        settings: &Sdh2Settings,
+    ) -> Result<Sdh2Hand, BackendError> {
         let cfg = args.validate().map_err(|e| BackendError::Communication {
             device: "hardware options",
             detail: e.to_string(),
@@ -309,9 +312,12 @@ fn shutdown_joints(sdh: &mut SdhLink) -> Result<(), LinkError> {
         Ok(()) => Ok(()),
         Err(_) => sdh.reopen().and_then(|()| once(sdh)),
     };
-    sdh.set_attempts(super::sdh_link::ATTEMPTS);
+    sdh.set_attempts(super::sdh::link::ATTEMPTS);
     result
 }
+
+/// No ground truth: a real hand's answers.
+impl GroundTruth for Sdh2Hand {}
 
 impl HandBackend for Sdh2Hand {
     fn name(&self) -> &'static str {

@@ -4,10 +4,12 @@ mod expect;
 mod load;
 mod schema;
 
-pub use expect::{ExpectationCheck, QualitySeries, check_expectation};
+#[cfg(test)]
+pub(crate) use expect::unmet_examples;
+pub use expect::{ExpectationCheck, QualitySeries, Unmet, check_expectation};
 pub(crate) use load::locate;
 pub use load::{ScenarioError, parse_scenario, scenario_from_table};
 pub use schema::{
     Action, ControlOptions, Expectation, HardwareCalibration, SETTABLE_PARAMS, Scenario,
-    ScriptedEvent, Trigger, WorldSpec, set_controller_param,
+    ScriptedEvent, SettableParam, Trigger, WorldSpec, set_controller_param,
 };
