@@ -184,6 +184,13 @@ fn solver_settings_converge() {
         );
         rows.push((set, slip, flat, arc, stop, drop, held));
     }
+    // Measured (2026-12-18, compliant pads): the 5 s hold slips 0.0000 mm at every setting
+    // (the stick anchors hold; f1 9.4-9.5 N). The barycentre is within 0.05 mm of the
+    // reference's with 2 or 3 samples a cell, 0.23 mm (flat) and 0.11 mm (arc) with one, at
+    // every step. The cylinder run stops on a worsening after 196-232 steps with a Qc drop of
+    // 0.983-0.993 up to 10 ms; at 20 ms it stops after 106 steps (0.889). The scenarios run
+    // 5 ms x 1 with one sample a cell: 10 ms holds the cylinder, but the ellipsoid campaign
+    // met 185 of 200 against 194 at 5 ms (object released at 3.0 N; README, "Physics").
     let reference = rows[0].clone();
     assert!(reference.1 < 0.5, "reference slip {} mm", reference.1);
     for row in &rows {
