@@ -31,6 +31,20 @@ fn printed_row(stdout: &str) -> Vec<(String, String)> {
         .collect()
 }
 
+/// The last value of the summary's `qc` array, parsed from its text.
+fn last_qc_in(summary: &str) -> f64 {
+    let start = summary.find("\"qc\"").unwrap();
+    let open = start + summary[start..].find('[').unwrap();
+    let close = open + summary[open..].find(']').unwrap();
+    summary[open + 1..close]
+        .split(',')
+        .next_back()
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap()
+}
+
 fn get<'a>(row: &'a [(String, String)], col: &str) -> &'a str {
     &row.iter().find(|(c, _)| c == col).unwrap().1
 }
@@ -63,8 +77,8 @@ fn reproduce(campaign_file: &Path, run: u64, runs: u64) {
         summary.to_str().unwrap(),
     ]);
     assert!(matches!(r.status.code(), Some(0 | 1)), "{}", text(&r));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let summary_text = std::fs::read_to_string(&summary).unwrap();
+    let s: serde_json::Value = serde_json::from_str(&summary_text).unwrap();
     assert_eq!(s["seed"].as_u64().unwrap().to_string(), get(&row, "seed"));
     assert_eq!(s["steps"].as_u64().unwrap().to_string(), get(&row, "steps"));
     assert_eq!(s["stop_reason"].as_str().unwrap(), get(&row, "stop_reason"));
@@ -78,10 +92,8 @@ fn reproduce(campaign_file: &Path, run: u64, runs: u64) {
         "" => assert!(qc.is_empty()),
         text => {
             let last: f64 = text.parse().unwrap();
-            assert_eq!(
-                qc.last().unwrap().as_f64().unwrap().to_bits(),
-                last.to_bits()
-            );
+            // Read with Rust's exact float parser: serde_json's default one can be an ulp off.
+            assert_eq!(last_qc_in(&summary_text).to_bits(), last.to_bits());
         }
     }
     // The same row as in a sweep of the first `runs` runs.

@@ -3,13 +3,13 @@
 
 use super::config::{ObjectShape, SimConfig, SimConfigError};
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
-use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
 use super::servo::Reference;
 use super::world::{BuildError, RawContact, World, motor_of};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
+use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
 use crate::tactile::{Imperfection, MatrixLayout, TactileFrame};
 use nalgebra::Point3;
 use rapier3d::prelude::{RigidBodyType, Vector};
