@@ -135,21 +135,21 @@ fn paper_criteria(name: &str, bounds: &Bounds) {
 // `cargo test --release --test run_scenarios -- --ignored --nocapture measure_`.
 // Rule (tests/README.md): the Qc drop floor is the worst drop minus 0.02, rounded down to two
 // decimals; the gap bound is 1.5 x the worst gap, rounded up to 0.05 mm.
-/// Measured worst: Qc drop 0.9723, gap 0.1789 mm.
+/// Measured worst (compliant pads): Qc drop 0.9832, gap 0.0982 mm.
 const CYLINDER: Bounds = Bounds {
-    min_qc_drop: 0.95,
-    max_gap_mm: 0.3,
+    min_qc_drop: 0.96,
+    max_gap_mm: 0.15,
 };
-/// Measured worst: Qc drop 0.9445, gap 0.1601 mm.
+/// Measured worst: Qc drop 0.9685, gap 0.0986 mm.
 const ELLIPSOID: Bounds = Bounds {
-    min_qc_drop: 0.92,
-    max_gap_mm: 0.25,
+    min_qc_drop: 0.94,
+    max_gap_mm: 0.15,
 };
-/// Measured worst: Qc drop 0.9852, gap 0.1800 mm. (The floor was 0.35, from a model whose
+/// Measured worst: Qc drop 0.9881, gap 0.1054 mm. (The floor was 0.35, from a model whose
 /// two-curvature runs stopped early.)
 const TWO_CURVATURE: Bounds = Bounds {
     min_qc_drop: 0.96,
-    max_gap_mm: 0.3,
+    max_gap_mm: 0.2,
 };
 
 #[test]

@@ -59,18 +59,19 @@ impl RunObserver for Watch {
 /// bounded, not the median.
 const SEEDS: [u64; 10] = [7, 1, 2, 3, 4, 5, 6, 8, 9, 10];
 
-// Measured 2026-12-18 over the ten seeds (this test prints them): largest tilt per seed 9.0,
-// 7.6, 4.6, 6.8, 7.1, 1.8, 1.7, 1.7, 7.7, 6.0 deg (median 6.8); tactile/solver force ratio
-// median 0.954, 5th percentile 0.781. Rule (tests/README.md): tilts get 3 deg above the
-// measured worst; ratios 0.05 outside the measured value.
-/// Worst seed 9.0 deg, plus 3.
-const MAX_TILT_DEG: f64 = 12.0;
-/// Median 6.8 deg, plus 3 (rounded down).
-const MAX_MEDIAN_TILT_DEG: f64 = 9.5;
-/// Median ratio 0.954, +-0.05.
-const MEDIAN_RATIO: std::ops::RangeInclusive<f64> = 0.90..=1.0;
-/// 5th percentile 0.781, less 0.05.
-const MIN_P5_RATIO: f64 = 0.73;
+// Measured 2026-12-18 on the compliant pads over the ten seeds (this test prints them):
+// largest tilt 0.0 deg on every seed (to 0.1 deg; on the sprung pads 1.7-9.0 deg, median
+// 6.8); tactile force over the patch's force (its rubber past the sensing area and its
+// friction included): median 0.940, 5th percentile 0.813. Rule (tests/README.md): tilts get
+// 3 deg above the measured worst; ratios 0.05 outside the measured value.
+/// Worst seed 0.0 deg, plus 3.
+const MAX_TILT_DEG: f64 = 3.0;
+/// Median 0.0 deg, plus 3.
+const MAX_MEDIAN_TILT_DEG: f64 = 3.0;
+/// Median ratio 0.940, +-0.05 (within 0.89-0.99; the patch's force is at least the read one).
+const MEDIAN_RATIO: std::ops::RangeInclusive<f64> = 0.89..=0.99;
+/// 5th percentile 0.813, less 0.05.
+const MIN_P5_RATIO: f64 = 0.76;
 
 #[test]
 fn the_cylinder_stays_level_and_the_pads_read_the_whole_contact_line() {
@@ -107,13 +108,9 @@ fn the_cylinder_stays_level_and_the_pads_read_the_whole_contact_line() {
         "max tilt per seed {tilts:.1?} deg (median {median_tilt:.1}); tactile/solver force: 5 % {lo:.3}, median {median:.3}, over {} pad readings",
         r.len()
     );
-    // Static twist friction (mu N r = 0.7 * ~3.5 N * 3 mm, about 7 N mm per pad) holds
-    // gravity's torque about the pad normals. Once the contacts sit on the curved part of the
-    // pads, their normals no longer point along the grasp axis and gravity also tips the
-    // cylinder about the pad's length axis. A pad that is one hull resists that with a single
-    // solver point, which it cannot: over these seeds the cylinder then turns 64-78 deg
-    // (median 73; two of ten seeds stay under 8 deg). Cut into three strips
-    // (`PadOptions::strips`) each pad holds the line at three points across its width.
+    // The pads' patches hold gravity's torque about the pad normals (twist friction up to
+    // mu times the integral of p r) and, once the contacts sit on the curved part of the pads,
+    // about the pads' length axes, by the line of loaded samples across each pad's width.
     // Every seed is held to the bound (tests/README.md), the median too.
     let worst_tilt = sorted[sorted.len() - 1];
     assert!(

@@ -246,18 +246,18 @@ fn grasp(hand: &mut SimHand, force_n: f64) {
 }
 
 // Largest slip of the object over a 5 s hold, per object. Rule (tests/README.md): twice the
-// worst of ten placements plus 0.01 mm, rounded up. Measured 2026-12-18 with
-// `cargo test --release --test sim_hand -- --ignored --nocapture measure_`: worst slip
-// 0.0002 mm (cylinder), 0.0336 mm (ellipsoid), 0.0002 mm (two-curvature). The creep that once
-// needed a 3 mm bound (1-2.6 mm over 5 s) is gone since the axis drives.
-/// Cylinder: measured worst 0.0002 mm.
-const CYLINDER_SLIP_BOUND_MM: f64 = 0.011;
-/// Ellipsoid: measured worst 0.0336 mm.
-const ELLIPSOID_SLIP_BOUND_MM: f64 = 0.078;
-/// Two-curvature body: measured worst 0.0002 mm.
-const TWO_CURVATURE_SLIP_BOUND_MM: f64 = 0.011;
+// worst of ten placements plus 0.01 mm, rounded up. Measured 2026-12-18 on the compliant pads
+// with `cargo test --release --test sim_hand -- --ignored --nocapture measure_`: worst slip
+// 0.0000 mm for all three (the pads' stick anchors hold; on the sprung pads it was 0.0002,
+// 0.0336 and 0.0002 mm).
+/// Cylinder: measured worst 0.0000 mm.
+const CYLINDER_SLIP_BOUND_MM: f64 = 0.01;
+/// Ellipsoid: measured worst 0.0000 mm.
+const ELLIPSOID_SLIP_BOUND_MM: f64 = 0.01;
+/// Two-curvature body: measured worst 0.0000 mm.
+const TWO_CURVATURE_SLIP_BOUND_MM: f64 = 0.01;
 /// Smallest fall of the object after the fingers open, mm: 80 % of the least measured over the
-/// same placements (121.4 mm, the two-curvature body; 126.5 cylinder, 125.5 ellipsoid),
+/// same placements (121.7 mm, the ellipsoid; 125.8 cylinder, 125.0 two-curvature body),
 /// rounded down. A grasp that still holds after opening falls by nothing.
 const MIN_DROP_AFTER_OPENING_MM: f64 = 97.0;
 
