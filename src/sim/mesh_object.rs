@@ -320,7 +320,7 @@ mod tests {
         }
     }
 
-    /// The pads query the hull's triangle mesh: the chord under a point 1 mm inside the top,
+    /// The pads query the hull (a box: six face planes): the chord under a point 1 mm inside the top,
     /// and the distance from points outside.
     #[test]
     fn the_pads_query_the_hull() {
@@ -332,7 +332,7 @@ mod tests {
             .shape(Units::MILLIMETRES)
             .unwrap_or_else(|| panic!("hull"));
         let q = ObjectQuery::of(&shape, Units::MILLIMETRES);
-        assert!(matches!(q, ObjectQuery::Hull(_)), "{q:?}");
+        assert!(matches!(q, ObjectQuery::Planes(_)), "{q:?}");
         let down = -Vector3::z();
         let chord = q.indentation_mm(&Point3::new(5.0, 10.0, 29.0), &down);
         assert!(

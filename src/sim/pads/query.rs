@@ -34,6 +34,9 @@ pub(crate) enum ObjectQuery {
     Cylinder { half_height: f64, radius: f64 },
     /// An ellipsoid of these semi-axes, mm.
     Ellipsoid(Vector3<f64>),
+    /// A convex polyhedron of few faces as its face planes (outward unit normal, offset), mm:
+    /// inside where every `n . q < d`.
+    Planes(Vec<(Vector3<f64>, f64)>),
     /// A closed convex triangle mesh, mm.
     Hull(Box<TriMesh>),
     /// parry's queries on the collider's shape in the world's unit.
@@ -50,10 +53,32 @@ impl std::fmt::Debug for ObjectQuery {
                 radius,
             } => write!(f, "Cylinder({half_height}, {radius})"),
             ObjectQuery::Ellipsoid(a) => write!(f, "Ellipsoid({a:?})"),
+            ObjectQuery::Planes(p) => write!(f, "Planes({})", p.len()),
             ObjectQuery::Hull(m) => write!(f, "Hull({} triangles)", m.indices().len()),
             ObjectQuery::Generic(..) => write!(f, "Generic"),
         }
     }
+}
+
+/// Up to this many faces a hull is queried plane by plane; beyond, through its BVH.
+const MAX_PLANES: usize = 512;
+
+/// A convex polyhedron's face planes in mm (`None` if a face has no vertex).
+fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Vec<(Vector3<f64>, f64)>> {
+    let adj = p.vertices_adj_to_face();
+    p.faces()
+        .iter()
+        .map(|f| {
+            let v = p.points()[*adj.get(f.first_vertex_or_edge as usize)? as usize];
+            let n = Vector3::new(
+                f64::from(f.normal.x),
+                f64::from(f.normal.y),
+                f64::from(f.normal.z),
+            );
+            let n = n.try_normalize(1e-12)?;
+            Some((n, n.dot(&Vector3::from(u.mm(v)))))
+        })
+        .collect()
 }
 
 /// A convex polyhedron's faces as a triangle mesh in mm (`None` if parry refuses it).
@@ -92,6 +117,12 @@ impl ObjectQuery {
         let hull = shape
             .as_convex_polyhedron()
             .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull));
+        if let Some(planes) = hull
+            .filter(|p| p.faces().len() <= MAX_PLANES)
+            .and_then(|p| hull_planes(p, u))
+        {
+            return ObjectQuery::Planes(planes);
+        }
         match hull.and_then(|p| hull_mesh(p, u)) {
             Some(m) => ObjectQuery::Hull(Box::new(m)),
             None => ObjectQuery::Generic(shape.clone(), u),
@@ -153,6 +184,24 @@ impl ObjectQuery {
                     return Err((a_min * (norm - 1.0)).max(q.coords.norm() - a.max()));
                 }
                 Ok(exit_of_quadric(&s, &u.component_div(a)))
+            }
+            ObjectQuery::Planes(planes) => {
+                // Outside a face's plane by s: at least s from the polyhedron (it lies in
+                // every face's half-space). Inside all: leave through the nearest plane ahead.
+                let (mut outside, mut exit) = (0.0f64, f64::INFINITY);
+                for (n, d) in planes {
+                    let s = d - n.dot(&q.coords);
+                    outside = outside.max(-s);
+                    let along = n.dot(&u);
+                    if along > 0.0 {
+                        exit = exit.min(s / along);
+                    }
+                }
+                if outside > 0.0 {
+                    Err(outside)
+                } else {
+                    Ok(exit.max(0.0))
+                }
             }
             ObjectQuery::Hull(m) => {
                 let o = Vector::new(q.x as f32, q.y as f32, q.z as f32);
@@ -266,6 +315,15 @@ mod tests {
                 }
                 let fast = ObjectQuery::of(&shape, U);
                 prop_assert!(!matches!(fast, ObjectQuery::Generic(..)));
+                // The hull's plane form and its BVH form agree.
+                if let Some(p) = shape.as_convex_polyhedron() {
+                    let mesh = ObjectQuery::Hull(Box::new(hull_mesh(p, U).unwrap_or_else(|| unreachable!())));
+                    match (fast.indentation_mm(&q, &n), mesh.indentation_mm(&q, &n)) {
+                        (Ok(x), Ok(y)) => prop_assert!((x - y).abs() < 1e-3, "planes {x} vs mesh {y}"),
+                        (Err(x), Err(y)) => prop_assert!(x <= y + 1e-3, "planes {x} vs mesh {y}"),
+                        (a, b) => prop_assert!(false, "planes {a:?} vs mesh {b:?}"),
+                    }
+                }
                 let slow = ObjectQuery::Generic(shape.clone(), U);
                 let (a, b) = (fast.indentation_mm(&q, &n), slow.indentation_mm(&q, &n));
                 match (a, b) {
