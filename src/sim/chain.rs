@@ -35,7 +35,7 @@ pub(crate) struct Kinematics {
     /// Inertia about each axis (diagonal of the joint-space mass matrix at the start
     /// configuration), kg*m^2.
     pub axis_inertia_kg_m2: [f64; NUM_AXES],
-    /// Mass of a fingertip pad body, kg.
+    /// Mass of a fingertip pad (rubber and sensor), carried by its link, kg.
     pad_mass_kg: f64,
 }
 
@@ -200,19 +200,19 @@ impl Kinematics {
     }
 
     /// How fast each axis's contact load grows as the axis moves into the contacts, N*m/rad:
-    /// each sprung pad in contact (`sprung(pad)`) adds `k_n_per_m` times the square of its
-    /// lever about the axis (the force-weighted contact point, along the mean normal). Rigid
-    /// pads add nothing.
+    /// each compliant pad in contact (`compliant(pad)`) adds `k_n_per_m` times the square of
+    /// its lever about the axis (the force-weighted contact point, along the mean normal).
+    /// Rigid pads add nothing.
     pub fn axis_contact_stiffness(
         &self,
         pads: &[PadCollider],
         contacts: &[RawContact],
         k_n_per_m: f64,
-        sprung: impl Fn(usize) -> bool,
+        compliant: impl Fn(usize) -> bool,
         units: Units,
     ) -> [f64; NUM_AXES] {
         let mut stiffness = [0.0; NUM_AXES];
-        for (pi, pad) in pads.iter().enumerate().filter(|(pi, _)| sprung(*pi)) {
+        for (pi, pad) in pads.iter().enumerate().filter(|(pi, _)| compliant(*pi)) {
             let (mut f, mut p, mut n) = (0.0, Vector3::zeros(), Vector3::zeros());
             for c in contacts.iter().filter(|c| c.pad == pi && c.force_n > 0.0) {
                 f += c.force_n;

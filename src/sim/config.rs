@@ -229,7 +229,7 @@ pub struct PadOptions {
     /// Mass of the pad (rubber and sensor) carried by its link, g.
     pub mass_g: f64,
     /// Hunt-Crossley dissipation of the compliant pad's layer, s/m: the damping of a sample is
-    /// this times its elastic force (3 s/m gives the sprung pad's 10 N*s/m at about 3.3 N).
+    /// this times its elastic force (3 s/m: about 10 N*s/m at 3.3 N).
     /// Default 3.
     #[serde(default = "default_pad_dissipation")]
     pub dissipation_s_per_m: f64,
