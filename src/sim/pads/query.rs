@@ -34,9 +34,9 @@ pub(crate) enum ObjectQuery {
     Cylinder { half_height: f64, radius: f64 },
     /// An ellipsoid of these semi-axes, mm.
     Ellipsoid(Vector3<f64>),
-    /// A convex polyhedron of few faces as its face planes (outward unit normal, offset), mm:
-    /// inside where every `n . q < d`.
-    Planes(Vec<(Vector3<f64>, f64)>),
+    /// A convex polyhedron of few faces as its face planes, mm: inside where every
+    /// `n . q < d`.
+    Planes(Planes),
     /// A closed convex triangle mesh, mm.
     Hull(Box<TriMesh>),
     /// parry's queries on the collider's shape in the world's unit.
@@ -53,7 +53,7 @@ impl std::fmt::Debug for ObjectQuery {
                 radius,
             } => write!(f, "Cylinder({half_height}, {radius})"),
             ObjectQuery::Ellipsoid(a) => write!(f, "Ellipsoid({a:?})"),
-            ObjectQuery::Planes(p) => write!(f, "Planes({})", p.len()),
+            ObjectQuery::Planes(p) => write!(f, "Planes({})", p.d.len()),
             ObjectQuery::Hull(m) => write!(f, "Hull({} triangles)", m.indices().len()),
             ObjectQuery::Generic(..) => write!(f, "Generic"),
         }
@@ -63,22 +63,54 @@ impl std::fmt::Debug for ObjectQuery {
 /// Up to this many faces a hull is queried plane by plane; beyond, through its BVH.
 const MAX_PLANES: usize = 512;
 
+/// Face planes (outward unit normals and offsets, mm), one array per component so that the
+/// loop over them vectorises.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Planes {
+    nx: Vec<f64>,
+    ny: Vec<f64>,
+    nz: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Planes {
+    /// (how far `q` is outside the farthest plane, 0 inside all; the distance along `u` to
+    /// the nearest plane ahead).
+    fn outside_and_exit(&self, q: &Point3<f64>, u: &Vector3<f64>) -> (f64, f64) {
+        let (mut outside, mut exit) = (0.0f64, f64::INFINITY);
+        for i in 0..self.d.len() {
+            let s = self.d[i] - (self.nx[i] * q.x + self.ny[i] * q.y + self.nz[i] * q.z);
+            outside = outside.max(-s);
+            let along = self.nx[i] * u.x + self.ny[i] * u.y + self.nz[i] * u.z;
+            let t = if along > 0.0 {
+                s / along
+            } else {
+                f64::INFINITY
+            };
+            exit = exit.min(t);
+        }
+        (outside, exit)
+    }
+}
+
 /// A convex polyhedron's face planes in mm (`None` if a face has no vertex).
-fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Vec<(Vector3<f64>, f64)>> {
+fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
     let adj = p.vertices_adj_to_face();
-    p.faces()
-        .iter()
-        .map(|f| {
-            let v = p.points()[*adj.get(f.first_vertex_or_edge as usize)? as usize];
-            let n = Vector3::new(
-                f64::from(f.normal.x),
-                f64::from(f.normal.y),
-                f64::from(f.normal.z),
-            );
-            let n = n.try_normalize(1e-12)?;
-            Some((n, n.dot(&Vector3::from(u.mm(v)))))
-        })
-        .collect()
+    let mut out = Planes::default();
+    for f in p.faces() {
+        let v = p.points()[*adj.get(f.first_vertex_or_edge as usize)? as usize];
+        let n = Vector3::new(
+            f64::from(f.normal.x),
+            f64::from(f.normal.y),
+            f64::from(f.normal.z),
+        )
+        .try_normalize(1e-12)?;
+        out.nx.push(n.x);
+        out.ny.push(n.y);
+        out.nz.push(n.z);
+        out.d.push(n.dot(&Vector3::from(u.mm(v))));
+    }
+    Some(out)
 }
 
 /// A convex polyhedron's faces as a triangle mesh in mm (`None` if parry refuses it).
@@ -188,15 +220,7 @@ impl ObjectQuery {
             ObjectQuery::Planes(planes) => {
                 // Outside a face's plane by s: at least s from the polyhedron (it lies in
                 // every face's half-space). Inside all: leave through the nearest plane ahead.
-                let (mut outside, mut exit) = (0.0f64, f64::INFINITY);
-                for (n, d) in planes {
-                    let s = d - n.dot(&q.coords);
-                    outside = outside.max(-s);
-                    let along = n.dot(&u);
-                    if along > 0.0 {
-                        exit = exit.min(s / along);
-                    }
-                }
+                let (outside, exit) = planes.outside_and_exit(q, &u);
                 if outside > 0.0 {
                     Err(outside)
                 } else {
