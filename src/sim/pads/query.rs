@@ -7,10 +7,13 @@
 //! The object's rapier collider decides the geometry. Its query is built once per world:
 //! - a ball, a cuboid, a cylinder or the exact ellipsoid: closed forms (a ray leaving a
 //!   quadric or a box), tested against parry's own queries;
-//! - a convex polyhedron (the two-curvature body, a mesh object's hull): parry's triangle
-//!   mesh of its faces, with its bounding-volume tree: a ray cast that hits only faces seen
-//!   from behind finds where the ray leaves, one that hits only faces seen from the front
-//!   finds where it enters (an outside point), and a point projection gives the distance;
+//! - a convex polyhedron of up to [`MAX_PLANES`] faces (the two-curvature body): its face
+//!   planes, the largest violation a bound of the distance outside, the nearest plane ahead
+//!   the exit;
+//! - a larger one (a mesh object's hull): parry's triangle mesh of its faces, with its
+//!   bounding-volume tree: a ray cast that hits only faces seen from behind finds where the
+//!   ray leaves, one that hits only faces seen from the front finds where it enters (an
+//!   outside point), and a point projection gives the distance;
 //! - any other shape (a convex decomposition): parry's generic point projection and ray cast.
 //!
 //! Everything here is in the object's frame, mm, f64 (parry's f32 inside).
