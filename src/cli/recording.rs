@@ -11,13 +11,6 @@ use crate::scenario::Scenario;
 use crate::sim::{ObjectShape, two_curvature_points_mm};
 use std::path::PathBuf;
 
-/// Where the hand model lives.
-pub fn urdf_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("assets")
-        .join("sdh2.urdf")
-}
-
 /// The object's drawable geometry (none for a mesh shape that was not loaded).
 pub fn object_visual(shape: &ObjectShape) -> Option<ObjectVisual> {
     Some(match *shape {
@@ -63,7 +56,7 @@ pub fn object_visual(shape: &ObjectShape) -> Option<ObjectVisual> {
 /// The static scene of `scenario`.
 pub fn scene(scenario: &Scenario) -> SceneSetup {
     SceneSetup {
-        urdf_path: urdf_path(),
+        urdf_path: crate::model::urdf_path(),
         object: object_visual(&scenario.world.object.shape),
         friction_coefficient: scenario.controller.mu,
         gravity_m_s2: scenario.world.gravity_m_s2,

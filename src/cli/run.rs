@@ -85,7 +85,7 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> 
     }
     let mut mcap = match &args.mcap {
         Some(p) => Some(
-            McapRecorder::create(p, &recording::urdf_path())
+            McapRecorder::create(p, &crate::model::urdf_path())
                 .map_err(|e| CliError::BadInput(e.to_string()))?,
         ),
         None => None,

@@ -242,10 +242,7 @@ pub fn run(args: &EmulateOptions) -> Result<(), EmulatorError> {
     let config = args.config()?;
     // Created before anything is served, so that a bad path costs nothing.
     let mut mcap = match &args.mcap {
-        Some(p) => Some(McapRecorder::create(
-            p,
-            &crate::cli::recording::urdf_path(),
-        )?),
+        Some(p) => Some(McapRecorder::create(p, &crate::model::urdf_path())?),
         None => None,
     };
     let handle = spawn_with_factory(config, args.hand_factory()?)?;

@@ -12,3 +12,11 @@ pub use urdf::{
     SDH2_FINGERTIP_STL, SDH2_URDF, Visual, axis_joint_name, link_matrix,
 };
 pub use vendor::{VENDOR_VISUALS, VendorMesh, VendorVisual, vendor_meshes};
+
+/// Where the shipped hand model's URDF lives (`assets/sdh2.urdf` in the crate's tree; the
+/// recorders load it with its meshes beside it).
+pub fn urdf_path() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join("sdh2.urdf")
+}
