@@ -93,6 +93,19 @@ impl<E> FirstError<E> {
     }
 }
 
+/// A run's tick as the recorders take it.
+fn tick_sample<'a>(t: &TickInfo<'a>) -> TickSample<'a> {
+    TickSample {
+        sim_time_s: t.time_s,
+        joints: *t.joints,
+        targets: *t.targets,
+        frame: t.frame,
+        pads: t.pads,
+        object: t.object,
+        solver_contacts: t.ground_truth,
+    }
+}
+
 /// Forwards a run to a recorder; keeps the first recording error and logs on after it.
 pub struct RecordingObserver<'a> {
     recorder: &'a mut Recorder,
@@ -112,16 +125,7 @@ impl<'a> RecordingObserver<'a> {
 
 impl RunObserver for RecordingObserver<'_> {
     fn on_tick(&mut self, t: &TickInfo<'_>) {
-        let sample = TickSample {
-            sim_time_s: t.time_s,
-            joints: *t.joints,
-            targets: *t.targets,
-            frame: t.frame,
-            pads: t.pads,
-            object: t.object,
-            solver_contacts: t.ground_truth,
-        };
-        self.error.keep(self.recorder.log_tick(&sample));
+        self.error.keep(self.recorder.log_tick(&tick_sample(t)));
     }
 
     fn on_step(&mut self, step: &StepRecord) {
@@ -151,16 +155,7 @@ impl RunObserver for McapObserver<'_> {
         if self.error.is_set() {
             return;
         }
-        let sample = TickSample {
-            sim_time_s: t.time_s,
-            joints: *t.joints,
-            targets: *t.targets,
-            frame: t.frame,
-            pads: t.pads,
-            object: t.object,
-            solver_contacts: t.ground_truth,
-        };
-        self.error.keep(self.recorder.log_tick(&sample));
+        self.error.keep(self.recorder.log_tick(&tick_sample(t)));
     }
 
     fn on_step(&mut self, step: &StepRecord) {
