@@ -132,6 +132,8 @@ pub(crate) struct World {
     kin: Kinematics,
     /// The compliant fingertip pads.
     pub compliant: CompliantPads,
+    /// Scratch: each link's pose at the step's start and end, mm, for the pads' step.
+    link_poses_mm: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>>,
 }
 
 /// Why the world could not be built.
@@ -289,6 +291,7 @@ impl World {
             substeps: config.physics.substeps.max(1),
             kin,
             compliant: CompliantPads::new(layer, &compliant_pads, pad_opts.samples_per_cell),
+            link_poses_mm: Vec::new(),
         })
     }
 
@@ -351,19 +354,17 @@ impl World {
     ) {
         let cp = &mut self.compliant;
         let units = self.units;
-        let poses: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>> = self
-            .links
-            .iter()
-            .map(|lb| {
-                let b = self.pw.bodies.get(lb.body)?;
-                Some((
-                    units.iso_mm(b.position()) * lb.body_from_link_mm,
-                    units.iso_mm(b.next_position()) * lb.body_from_link_mm,
-                ))
-            })
-            .collect();
+        let bodies = &self.pw.bodies;
+        self.link_poses_mm.clear();
+        self.link_poses_mm.extend(self.links.iter().map(|lb| {
+            let b = bodies.get(lb.body)?;
+            Some((
+                units.iso_mm(b.position()) * lb.body_from_link_mm,
+                units.iso_mm(b.next_position()) * lb.body_from_link_mm,
+            ))
+        }));
         let input = StepInput {
-            link_poses_mm: &poses,
+            link_poses_mm: &self.link_poses_mm,
             object_body: self.object_body,
             object_collider: self.object_collider,
             units,

@@ -119,6 +119,8 @@ pub(crate) struct CompliantPads {
     query: Option<ObjectQuery>,
     pub patches: Vec<Patch>,
     active: Vec<Active>,
+    /// Scratch: the active samples' linearisations handed to the implicit step.
+    loaded: Vec<Loaded>,
 }
 
 impl CompliantPads {
@@ -158,6 +160,7 @@ impl CompliantPads {
             query: None,
             patches,
             active: Vec::new(),
+            loaded: Vec::new(),
         }
     }
 
@@ -320,8 +323,9 @@ impl CompliantPads {
         let mut result = None;
         if dynamic && obj.inv_mass_per_kg > 0.0 {
             for pass in 0..FRICTION_PASSES {
-                let loaded: Vec<Loaded> = self.active.iter().map(|a| a.loaded).collect();
-                let Some(st) = implicit::step(&obj, &loaded, &external, h) else {
+                self.loaded.clear();
+                self.loaded.extend(self.active.iter().map(|a| a.loaded));
+                let Some(st) = implicit::step(&obj, &self.loaded, &external, h) else {
                     break;
                 };
                 result = Some(st);
