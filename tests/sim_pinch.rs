@@ -3,7 +3,7 @@
 //! in one JSON line and refuses bad flags with exit status 2. Speed is not asserted here
 //! (`sdh2 bench pinch` and `cargo bench --bench sim_realtime` measure it).
 
-use sdh2_testbed::sim::{Pinch, PinchOptions, pinch_holds};
+use sdh2_testbed::sim::{Pinch, PinchOptions, PinchPads, pinch_holds};
 use std::process::Command;
 
 fn scene(options: PinchOptions) -> Pinch {
@@ -12,26 +12,66 @@ fn scene(options: PinchOptions) -> Pinch {
 
 #[test]
 fn the_pinch_holds_the_cylinder_with_mujocos_pad_forces() {
-    for (substeps, pgs_iterations) in [(1, 2), (8, 1)] {
+    for (pads, substeps, pgs_iterations) in [
+        (PinchPads::Compliant, 1, 2),
+        (PinchPads::Rigid, 1, 2),
+        (PinchPads::Rigid, 8, 1),
+    ] {
         let mut p = scene(PinchOptions {
             dt_s: 0.001,
             substeps,
             pgs_iterations,
+            pads,
         });
         p.step(1000);
         let settled = p.state();
         p.step(5000);
         let end = p.state();
-        eprintln!("substeps {substeps} x {pgs_iterations}: settled {settled:?}, after 5 s {end:?}");
+        eprintln!(
+            "{pads:?}, substeps {substeps} x {pgs_iterations}: settled {settled:?}, after 5 s {end:?}"
+        );
         assert!(pinch_holds(settled.object_z_mm, &end), "{end:?}");
         // The object has not fallen from its start (111.7 mm) while settling.
         assert!((settled.object_z_mm - 111.716).abs() < 2.0, "{settled:?}");
         for f in end.pad_forces_n {
-            // MuJoCo: 2.50 N per pad. rapier's contacts let the pads sink less than MuJoCo's
-            // soft ones (solref 5 ms, solimp 0.95..0.99 over 1 mm), so the servos stop with a
-            // larger position error and press harder: measured 2.4..3.5 N.
+            // MuJoCo: 2.50 N per pad. The compliant pads sink 0.6 mm into their rubber, so the
+            // servos close further and press less: measured 2.24 N. rapier's rigid contacts
+            // let the pads sink less than MuJoCo's soft ones (solref 5 ms, solimp 0.95..0.99
+            // over 1 mm), so the servos stop with a larger position error and press harder:
+            // measured 2.4..3.5 N.
             assert!((2.0..4.0).contains(&f), "pad force {f} N: {end:?}");
         }
+    }
+}
+
+/// The compliant pads are coupled to the soft-servo fingers through rapier's solver, so they
+/// hold at MuJoCo's coarsest holding step, 20 ms, given the sweeps for the coupled solve to
+/// converge: over 60 s the object holds by `mujoco_bench.py`'s rule, and the two pads'
+/// pressure fields carry the same force (measured 2.34 and 2.28 N, 2.7 % apart; with 16
+/// sweeps the object still holds but the fields are 16 % apart, with 8 it rattles at 4 mm/s).
+#[test]
+fn the_compliant_pinch_holds_at_20_ms_steps_with_balanced_pads() {
+    let mut p = scene(PinchOptions {
+        dt_s: 0.02,
+        substeps: 1,
+        pgs_iterations: 24,
+        pads: PinchPads::Compliant,
+    });
+    p.step(50);
+    let settled = p.state();
+    for _ in 0..3 {
+        p.step(1000);
+        let now = p.state();
+        assert!(pinch_holds(settled.object_z_mm, &now), "{now:?}");
+        let [a, b] = now.pad_forces_n;
+        assert!(
+            (2.0..4.0).contains(&a) && (2.0..4.0).contains(&b),
+            "{now:?}"
+        );
+        assert!(
+            (a - b).abs() < 0.05 * a.max(b),
+            "the pads disagree: {now:?}"
+        );
     }
 }
 
@@ -76,6 +116,7 @@ fn bench_pinch_prints_one_json_line() {
     let line = stdout.lines().last().unwrap_or("");
     let v: serde_json::Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"));
     assert_eq!(v["engine"], "rapier");
+    assert_eq!(v["pads"], "compliant");
     assert_eq!(v["dt"], 0.001);
     assert_eq!(v["held"], true);
     // The defaults: 1 substep with 2 Gauss-Seidel sweeps.
@@ -95,6 +136,26 @@ fn bench_pinch_prints_one_json_line() {
 }
 
 #[test]
+fn bench_pinch_runs_the_rigid_pads_on_request() {
+    let out = bench(&[
+        "--pads",
+        "rigid",
+        "--steps",
+        "500",
+        "--repeats",
+        "1",
+        "--settle-s",
+        "0.5",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    let line = stdout.lines().last().unwrap_or("");
+    let v: serde_json::Value = serde_json::from_str(line).unwrap_or_else(|e| panic!("{e}: {line}"));
+    assert_eq!(v["pads"], "rigid");
+    assert_eq!(v["held"], true);
+}
+
+#[test]
 fn bench_pinch_refuses_bad_flags_with_status_2() {
     for args in [
         &["--dt-ms", "0"][..],
@@ -104,6 +165,7 @@ fn bench_pinch_refuses_bad_flags_with_status_2() {
         &["--pgs-iterations", "0"],
         &["--pgs-iterations", "65"],
         &["--repeats", "-1"],
+        &["--pads", "sprung"],
         &["--frobnicate"],
     ] {
         let out = bench(args);

@@ -15,7 +15,7 @@ use super::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::backend::{SafeHand, SafetyLimits};
 use crate::runner::{NoObserver, RunSummary, run};
 use crate::scenario::Scenario;
-use crate::sim::{Pinch, PinchOptions, SimHand, pinch_holds};
+use crate::sim::{Pinch, PinchOptions, PinchPads, SimHand, pinch_holds};
 use crate::tactile::ContactExtraction;
 use clap::{Args, Subcommand};
 use serde_json::json;
@@ -66,6 +66,27 @@ pub struct PinchArgs {
     /// Simulated settling time before timing, s.
     #[arg(long, default_value = "1", value_parser = settle_s)]
     pub settle_s: f64,
+    /// Fingertip pads.
+    #[arg(long, value_enum, default_value_t = PadsArg::Compliant)]
+    pub pads: PadsArg,
+}
+
+/// `sdh2 bench pinch --pads`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PadsArg {
+    /// The hand's compliant pads (elastic-foundation layer on the DSACON32m cells).
+    Compliant,
+    /// pinch.xml's rigid convex pads with rapier's point contacts.
+    Rigid,
+}
+
+impl From<PadsArg> for PinchPads {
+    fn from(p: PadsArg) -> PinchPads {
+        match p {
+            PadsArg::Compliant => PinchPads::Compliant,
+            PadsArg::Rigid => PinchPads::Rigid,
+        }
+    }
 }
 
 fn dt_ms(s: &str) -> Result<f64, String> {
@@ -102,6 +123,7 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
         dt_s: args.dt_ms / 1000.0,
         substeps: args.substeps as usize,
         pgs_iterations: args.pgs_iterations as usize,
+        pads: args.pads.into(),
     };
     let Some(mut scene) = Pinch::new(options) else {
         unreachable!("the flag parsers keep dt, substeps and sweeps in range")
@@ -129,6 +151,10 @@ pub fn pinch(args: &PinchArgs) -> (serde_json::Value, bool) {
     let line = json!({
         "engine": "rapier",
         "version": "0.36",
+        "pads": match args.pads {
+            PadsArg::Compliant => "compliant",
+            PadsArg::Rigid => "rigid",
+        },
         "dt": options.dt_s,
         "substeps": options.substeps,
         "pgs_iterations": options.pgs_iterations,

@@ -64,5 +64,5 @@ pub use geometry::{
 pub use hand::{LinkPose, SimError, SimHand, SolverContact, palm_to_world_mm};
 pub use mesh_object::{LoadedMesh, MeshObjectError, ObjectMesh, load_object_mesh};
 pub use patch::{PadCoordinates, pad_coordinates, pad_point_link_mm};
-pub use pinch::{Pinch, PinchOptions, PinchState, pinch_holds};
+pub use pinch::{Pinch, PinchOptions, PinchPads, PinchState, pinch_holds};
 pub use servo::Reference as ServoReference;

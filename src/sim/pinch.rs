@@ -5,18 +5,29 @@
 //! hand of [`SimHand`](super::SimHand) (kinematic links posed by stiff
 //! axis drives, see `super::drive`), the pinch keeps MuJoCo's formulation: dynamic links on a
 //! reduced-coordinate multibody with force-based position motors. Its servos are soft
-//! (kp 3 N m/rad), so the fingers' compliance is the servo, and coupling such a drive to the
-//! contacts one step late (as the hand's drives are) lets the fingers oscillate and drop the
-//! object; rapier's multibody solves finger and contact together.
+//! (kp 3 N m/rad), so the fingers' compliance is the servo.
+//!
+//! The fingertip pads are the hand's compliant pads by default ([`PinchPads::Compliant`]):
+//! the same elastic-foundation layer on the DSACON32m cells (the pinch's pad profile is the
+//! SDH2 fingertip's, in the same link frame), with each loaded patch handed to rapier's
+//! solver as an implicit soft joint between the finger's link and the object
+//! (`super::pads::coupling`), so that the soft servo, the link and the rubber are solved
+//! together; a finger coupled to the pad one step late would ring against it. The other
+//! choice is pinch.xml's rigid convex pads with rapier's point contacts and the soft-finger
+//! twist friction ([`PinchPads::Rigid`]; MuJoCo's condim 4 torsional friction, 0.002 m, is
+//! the twist radius r = 0.002 / 0.4 m = 5 mm).
 //!
 //! Frames (pinch.xml): f1's base hinge at the origin, f2's at x = 66 mm turned 180 deg about
 //! z, z along the stretched fingers, hinge axes along y, so positive angles flex toward the
 //! other finger. Only the fingertip pads and a palm box (which catches a dropped object)
-//! collide with the object. MuJoCo's torsional friction (condim 4, 0.002 m) is the soft-finger
-//! twist friction of the hand with r = 0.002 / 0.4 m = 5 mm.
+//! collide with the object.
 
 use super::config::MotorOptions;
 use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
+use super::pads::coupling::joint_of;
+use super::pads::{CompliantPads, Layer, StepInput};
+use super::units::Units;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 /// Pad profile in the distal link's x-z plane (m), pinch.xml's 20 vertices per side: back
@@ -149,6 +160,18 @@ fn place_joints(
     }
 }
 
+/// The fingertip pads of the pinch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PinchPads {
+    /// The hand's compliant pads (`sim::pads`): the SDH2 layer sampled on the DSACON32m
+    /// cells, coupled to the dynamic finger links through rapier's solver
+    /// (`sim::pads::coupling`).
+    #[default]
+    Compliant,
+    /// pinch.xml's rigid convex pads, rapier's point contacts and the twist friction.
+    Rigid,
+}
+
 /// Solver settings of the pinch (the rest is the hand's, see [`super::world`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinchOptions {
@@ -158,10 +181,13 @@ pub struct PinchOptions {
     pub substeps: usize,
     /// Projected Gauss-Seidel sweeps per substep (rapier's `num_internal_pgs_iterations`).
     pub pgs_iterations: usize,
+    /// The fingertip pads.
+    pub pads: PinchPads,
 }
 
 impl Default for PinchOptions {
-    /// 1 substep with 2 sweeps: over `mujoco_bench.py`'s 101 s the object stays within
+    /// The compliant pads at 1 ms, 1 substep with 2 sweeps (they hold at 20 ms with 24
+    /// sweeps: `tests/sim_pinch.rs`). For the rigid pads, 1 substep with 2 sweeps: over `mujoco_bench.py`'s 101 s the object stays within
     /// 0.016 mm of its settled height and comes to rest (0.01 mm/s), as MuJoCo's does (0.007 mm)
     /// and as rapier's 8- and 16-substep solutions do (0.01-0.04 mm). A single sweep ends
     /// 1.3 mm low and still moving; 2-4 substeps with one sweep each creep upward by 3-8 mm
@@ -172,6 +198,7 @@ impl Default for PinchOptions {
             dt_s: 0.001,
             substeps: 1,
             pgs_iterations: 2,
+            pads: PinchPads::default(),
         }
     }
 }
@@ -196,6 +223,9 @@ pub struct PinchState {
 pub struct Pinch {
     pw: PhysicsWorld,
     pads: [PadCollider; 2],
+    /// The compliant pads, their links' bodies and the joints that carry their loads
+    /// (`None` for the rigid pads).
+    compliant: Option<Compliant>,
     object_body: RigidBodyHandle,
     object_collider: ColliderHandle,
     contacts: Vec<RawContact>,
@@ -204,6 +234,15 @@ pub struct Pinch {
     dt_s: f64,
     /// Pad forces of the last [`FORCE_WINDOW`] steps (ring), N.
     recent_forces_n: Vec<[f64; 2]>,
+}
+
+/// The pinch's compliant pads.
+struct Compliant {
+    pads: CompliantPads,
+    links: [RigidBodyHandle; 2],
+    joints: [ImpulseJointHandle; 2],
+    /// Scratch: the links' poses at the step's start and end, mm.
+    poses_mm: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>>,
 }
 
 /// Steps over which [`PinchState::pad_forces_n`] is averaged (a single step's impulses
@@ -264,6 +303,14 @@ impl Pinch {
         };
         let limits = [-JOINT_RANGE_RAD, JOINT_RANGE_RAD];
         let mut pads = Vec::with_capacity(2);
+        let mut links = Vec::with_capacity(2);
+        let compliant = options.pads == PinchPads::Compliant;
+        // The compliant pads' rubber is the layer's: their convex colliders meet nothing.
+        let pad_groups = if compliant {
+            InteractionGroups::new(Group::GROUP_1, Group::NONE, InteractionTestMode::And)
+        } else {
+            hand
+        };
         for (finger, base) in [
             Pose::IDENTITY,
             Pose::from_parts(
@@ -314,10 +361,11 @@ impl Pinch {
                 ColliderBuilder::new(pad_shape.clone())
                     .density(0.0)
                     .friction(FRICTION as f32)
-                    .collision_groups(hand),
+                    .collision_groups(pad_groups),
                 dist,
                 &mut pw.bodies,
             );
+            links.push(dist);
             pads.push(PadCollider {
                 collider,
                 matrix: 4 * finger + 1,
@@ -337,9 +385,34 @@ impl Pinch {
             object_body,
             &mut pw.bodies,
         );
+        let compliant = if compliant {
+            let free = || GenericJointBuilder::new(JointAxesMask::empty()).build();
+            let joints = [
+                pw.impulse_joints
+                    .insert(links[0], object_body, free(), true),
+                pw.impulse_joints
+                    .insert(links[1], object_body, free(), true),
+            ];
+            let pad = super::config::PadOptions::SDH2;
+            let layer = Layer::calibrated(
+                pad.stiffness_n_per_mm,
+                pad.dissipation_s_per_m,
+                pad.thickness_mm,
+            );
+            let list = [(0, 0, pads[0].matrix), (1, 1, pads[1].matrix)];
+            Some(Compliant {
+                pads: CompliantPads::new(layer, &list, pad.samples_per_cell),
+                links: [links[0], links[1]],
+                joints,
+                poses_mm: vec![None; 2],
+            })
+        } else {
+            None
+        };
         Some(Pinch {
             pw,
             pads: [pads[0], pads[1]],
+            compliant,
             object_body,
             object_collider,
             contacts: Vec::new(),
@@ -350,31 +423,16 @@ impl Pinch {
         })
     }
 
-    /// Advance by `n` physics steps (each: twist friction from the last contacts, the rapier
-    /// step, reading the pad contacts).
+    /// Advance by `n` physics steps (rigid pads: twist friction from the last contacts, the
+    /// rapier step, reading the pad contacts; compliant pads: the patches' loads as joints,
+    /// the rapier step).
     pub fn step(&mut self, n: u64) {
         for _ in 0..n {
-            self.twist.apply(
-                &mut self.pw,
-                self.object_body,
-                self.pads.len(),
-                &self.contacts,
-                FRICTION,
-                TWIST_RADIUS_MM,
-            );
-            self.pw.step();
-            pad_contacts(
-                &self.pw,
-                &self.pads,
-                self.object_collider,
-                1.0,
-                &mut self.contacts,
-                None,
-            );
-            let mut f = [0.0; 2];
-            for c in &self.contacts {
-                f[c.pad] += c.force_n;
-            }
+            let f = if self.compliant.is_some() {
+                self.step_compliant()
+            } else {
+                self.step_rigid()
+            };
             let slot = (self.steps % FORCE_WINDOW as u64) as usize;
             if self.recent_forces_n.len() < FORCE_WINDOW {
                 self.recent_forces_n.push(f);
@@ -383,6 +441,136 @@ impl Pinch {
             }
             self.steps += 1;
         }
+    }
+
+    /// One step on the rigid pads; the pads' normal forces, N.
+    fn step_rigid(&mut self) -> [f64; 2] {
+        self.twist.apply(
+            &mut self.pw,
+            self.object_body,
+            self.pads.len(),
+            &self.contacts,
+            FRICTION,
+            TWIST_RADIUS_MM,
+        );
+        self.pw.step();
+        pad_contacts(
+            &self.pw,
+            &self.pads,
+            self.object_collider,
+            1.0,
+            &mut self.contacts,
+            None,
+        );
+        let mut f = [0.0; 2];
+        for c in &self.contacts {
+            f[c.pad] += c.force_n;
+        }
+        f
+    }
+
+    /// One step on the compliant pads; the pads' normal forces at the step's start, N.
+    fn step_compliant(&mut self) -> [f64; 2] {
+        let Some(c) = self.compliant.as_mut() else {
+            return [0.0; 2];
+        };
+        let u = Units::METRES;
+        let h = self.dt_s;
+        let velocities = |b: &RigidBody| {
+            let (v, w) = (b.linvel(), b.angvel());
+            (
+                Vector3::from(u.mm(v)),
+                Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z)),
+            )
+        };
+        // The links are dynamic: their pose now is the samples' pose, and the pose a step
+        // back along their velocity (a twist about the centre of mass) gives the pad's
+        // velocity.
+        for (slot, &link) in c.poses_mm.iter_mut().zip(&c.links) {
+            *slot = self.pw.bodies.get(link).map(|b| {
+                let now = u.iso_mm(b.position());
+                let (v, w) = velocities(b);
+                let com = Vector3::from(u.mm(b.center_of_mass()));
+                let turn = UnitQuaternion::from_scaled_axis(-w * h);
+                let back = Isometry3::from_parts(
+                    (com - v * h + turn * (now.translation.vector - com)).into(),
+                    turn * now.rotation,
+                );
+                (back, now)
+            });
+        }
+        let input = StepInput {
+            link_poses_mm: &c.poses_mm,
+            object_body: self.object_body,
+            object_collider: self.object_collider,
+            units: u,
+            gravity_m_s2: [0.0, 0.0, 0.0],
+            mu: FRICTION,
+            h_s: h,
+        };
+        let loads = c.pads.loads(&self.pw, &input);
+        let object = self.pw.bodies.get(self.object_body).map(|b| {
+            let (v, w) = velocities(b);
+            (
+                u.iso_mm(b.position()),
+                Vector3::from(u.mm(b.center_of_mass())),
+                v,
+                w,
+            )
+        });
+        for body in [self.object_body, c.links[0], c.links[1]] {
+            if let Some(b) = self.pw.bodies.get_mut(body) {
+                b.reset_forces(false);
+            }
+        }
+        for (pad, &link) in c.links.iter().enumerate() {
+            let load = loads.iter().find(|l| l.link == pad);
+            let link_state = self.pw.bodies.get(link).map(|b| {
+                let (v, w) = velocities(b);
+                (
+                    u.iso_mm(b.position()),
+                    Vector3::from(u.mm(b.center_of_mass())),
+                    v,
+                    w,
+                )
+            });
+            let (joint, loose) = match (load, link_state, object) {
+                (Some(load), Some((lp, lc, lv, lw)), Some((op, oc, ov, ow))) => {
+                    let p = load.frame_mm.translation.vector;
+                    let to_frame = load.frame_mm.rotation.inverse();
+                    let rel_v = (ov + ow.cross(&(p - oc))) - (lv + lw.cross(&(p - lc)));
+                    let relative = [to_frame * rel_v, to_frame * (ow - lw)];
+                    joint_of(load, &lp, &op, &relative, u)
+                }
+                _ => (
+                    GenericJointBuilder::new(JointAxesMask::empty()).build(),
+                    Vector3::zeros(),
+                ),
+            };
+            if let Some(j) = self.pw.impulse_joints.get_mut(c.joints[pad], true) {
+                j.data = joint;
+            }
+            if loose.norm_squared() > 0.0 {
+                let at = load.map(|l| u.point(l.frame_mm.translation.vector.into()));
+                if let Some(at) = at {
+                    let f = u.si(loose.into());
+                    if let Some(b) = self.pw.bodies.get_mut(self.object_body) {
+                        b.add_force_at_point(f, at, true);
+                    }
+                    if let Some(b) = self.pw.bodies.get_mut(link) {
+                        b.add_force_at_point(-f, at, true);
+                    }
+                }
+            }
+        }
+        self.pw.step();
+        let mut f = [0.0; 2];
+        for (pad, slot) in f.iter_mut().enumerate() {
+            if let Some(p) = c.pads.patch_of(pad) {
+                *slot = p.sample_force_n.iter().sum();
+            }
+        }
+        f
     }
 
     /// Simulated time, s.

@@ -15,8 +15,7 @@ pub(crate) struct Units {
 }
 
 impl Units {
-    /// Metres (the pads' tests run in both units).
-    #[cfg(test)]
+    /// Metres (the pinch bench's world, and the pads' tests).
     pub const METRES: Units = Units {
         mm_per_unit: 1000.0,
     };

@@ -103,22 +103,22 @@ pub(crate) struct StepInput<'a> {
 
 /// Scratch of one loaded sample.
 #[derive(Debug, Clone, Copy)]
-struct Active {
-    patch: usize,
-    sample: usize,
-    loaded: Loaded,
-    limit_n: f64,
-    world_mm: Point3<f64>,
+pub(super) struct Active {
+    pub patch: usize,
+    pub sample: usize,
+    pub loaded: Loaded,
+    pub limit_n: f64,
+    pub world_mm: Point3<f64>,
 }
 
 /// The compliant pads of a hand.
 #[derive(Debug, Clone)]
 pub(crate) struct CompliantPads {
-    layer: Layer,
+    pub(super) layer: Layer,
     /// The object's geometry for the samples' queries (built at the first step).
     query: Option<ObjectQuery>,
     pub patches: Vec<Patch>,
-    active: Vec<Active>,
+    pub(super) active: Vec<Active>,
     /// Scratch: the active samples' linearisations handed to the implicit step.
     loaded: Vec<Loaded>,
 }
@@ -172,6 +172,15 @@ impl CompliantPads {
     /// One step, before rapier's: the pads' forces on the object at the links' end-of-step
     /// poses, stepped implicitly and applied as an impulse (if the object is dynamic).
     pub fn step(&mut self, pw: &mut PhysicsWorld, input: &StepInput<'_>) {
+        if !self.gather(pw, input) {
+            return;
+        }
+        self.solve(pw, input);
+    }
+
+    /// Find the loaded samples at the links' end-of-step poses and linearise them
+    /// (`self.active`). `false` when the object is not in the world.
+    pub(super) fn gather(&mut self, pw: &PhysicsWorld, input: &StepInput<'_>) -> bool {
         let u = input.units;
         self.active.clear();
         for p in &mut self.patches {
@@ -184,7 +193,7 @@ impl CompliantPads {
             pw.colliders.get(input.object_collider),
             pw.bodies.get(input.object_body),
         ) else {
-            return;
+            return false;
         };
         let world_from_object = u.iso_mm(collider.position());
         let object_from_world = world_from_object.inverse();
@@ -198,7 +207,6 @@ impl CompliantPads {
         let v_com = Vector3::from(u.mm(body.linvel()));
         let w = body.angvel();
         let w = Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z));
-        let dynamic = body.is_dynamic();
         let h = input.h_s;
         let layer = self.layer;
         for (pi, patch) in self.patches.iter_mut().enumerate() {
@@ -289,6 +297,21 @@ impl CompliantPads {
                 patch.stiffness_n_per_mm += nf.stiffness_n_per_mm;
             }
         }
+        true
+    }
+
+    /// The implicit step over the gathered samples, its impulse on the object, and the
+    /// samples' end-of-step forces.
+    fn solve(&mut self, pw: &mut PhysicsWorld, input: &StepInput<'_>) {
+        let u = input.units;
+        let h = input.h_s;
+        let Some(body) = pw.bodies.get(input.object_body) else {
+            return;
+        };
+        let dynamic = body.is_dynamic();
+        let v_com = Vector3::from(u.mm(body.linvel()));
+        let w = body.angvel();
+        let w = Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z));
         let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
         if self.active.is_empty() {
             if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {

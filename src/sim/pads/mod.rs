@@ -8,8 +8,11 @@
 //! - [`implicit`]: the linearly implicit step of the object (pure math).
 //! - [`compliant`]: the patches in the rapier world: indentation from parry's point queries,
 //!   the impulse on the object, the reaction for the drives, the forces for the image.
+//! - [`coupling`]: the same patches on dynamic finger links (the pinch bench), handed to
+//!   rapier's solver as implicit soft joints.
 
 pub(crate) mod compliant;
+pub(crate) mod coupling;
 pub(crate) mod implicit;
 pub(crate) mod layer;
 pub(crate) mod query;
