@@ -44,18 +44,15 @@ fn the_pinch_holds_the_cylinder_with_mujocos_pad_forces() {
     }
 }
 
-/// The compliant pads are coupled to the soft-servo fingers through rapier's solver, so they
-/// hold at MuJoCo's coarsest holding step, 20 ms, given the sweeps for the coupled solve to
-/// converge: over 60 s the object holds by `mujoco_bench.py`'s rule, and the two pads'
-/// pressure fields carry the same force (measured 2.34 and 2.28 N, 2.7 % apart; with 16
-/// sweeps the object still holds but the fields are 16 % apart, with 8 it rattles at 4 mm/s).
+/// The compliant pads and the soft-servo fingers are stepped together, implicitly, so they
+/// hold at MuJoCo's coarsest holding step, 20 ms, with the default sweeps: over 60 s the
+/// object holds by `mujoco_bench.py`'s rule and the two pads' pressure fields carry the
+/// same force (measured 2.2885 N each, equal to 1e-12; 2.23 N at 1 ms).
 #[test]
 fn the_compliant_pinch_holds_at_20_ms_steps_with_balanced_pads() {
     let mut p = scene(PinchOptions {
         dt_s: 0.02,
-        substeps: 1,
-        pgs_iterations: 24,
-        pads: PinchPads::Compliant,
+        ..PinchOptions::default()
     });
     p.step(50);
     let settled = p.state();
@@ -69,9 +66,11 @@ fn the_compliant_pinch_holds_at_20_ms_steps_with_balanced_pads() {
             "{now:?}"
         );
         assert!(
-            (a - b).abs() < 0.05 * a.max(b),
+            (a - b).abs() < 0.01 * a.max(b),
             "the pads disagree: {now:?}"
         );
+        // 20 ms and 1 ms agree on the grip: 2.29 against 2.23 N.
+        assert!((a - 2.23).abs() < 0.15, "{now:?}");
     }
 }
 

@@ -91,10 +91,10 @@ impl From<PadsArg> for PinchPads {
 
 fn dt_ms(s: &str) -> Result<f64, String> {
     let v = super::finite_f64(s)?;
-    if (0.01..=20.0).contains(&v) {
+    if (0.01..=100.0).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{v} ms is outside 0.01..20 ms"))
+        Err(format!("{v} ms is outside 0.01..100 ms"))
     }
 }
 

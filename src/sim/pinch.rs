@@ -9,10 +9,11 @@
 //!
 //! The fingertip pads are the hand's compliant pads by default ([`PinchPads::Compliant`]):
 //! the same elastic-foundation layer on the DSACON32m cells (the pinch's pad profile is the
-//! SDH2 fingertip's, in the same link frame), with each loaded patch handed to rapier's
-//! solver as an implicit soft joint between the finger's link and the object
-//! (`super::pads::coupling`), so that the soft servo, the link and the rubber are solved
-//! together; a finger coupled to the pad one step late would ring against it. The other
+//! SDH2 fingertip's, in the same link frame). The fingers then have nothing to touch but the
+//! object, so they are not rapier bodies: the pads' coupled step (`super::pads::coupling`)
+//! integrates their two joints (pinch.xml's masses, inertias and servos) together with the
+//! object's 6 dof, linearly implicit, and rapier steps the object (and its contact with the
+//! palm). A finger coupled to the pad one step late would ring against it. The other
 //! choice is pinch.xml's rigid convex pads with rapier's point contacts and the soft-finger
 //! twist friction ([`PinchPads::Rigid`]; MuJoCo's condim 4 torsional friction, 0.002 m, is
 //! the twist radius r = 0.002 / 0.4 m = 5 mm).
@@ -24,10 +25,10 @@
 
 use super::config::MotorOptions;
 use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
-use super::pads::coupling::joint_of;
+use super::pads::coupling::Finger;
 use super::pads::{CompliantPads, Layer, StepInput};
 use super::units::Units;
-use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix2, Matrix3, UnitQuaternion, Vector2, Vector3};
 use rapier3d::prelude::*;
 
 /// Pad profile in the distal link's x-z plane (m), pinch.xml's 20 vertices per side: back
@@ -186,8 +187,9 @@ pub struct PinchOptions {
 }
 
 impl Default for PinchOptions {
-    /// The compliant pads at 1 ms, 1 substep with 2 sweeps (they hold at 20 ms with 24
-    /// sweeps: `tests/sim_pinch.rs`). For the rigid pads, 1 substep with 2 sweeps: over `mujoco_bench.py`'s 101 s the object stays within
+    /// The compliant pads at 1 ms (they hold at every step up to 20 ms; the sweeps only
+    /// solve the object's contact with the palm). For the rigid pads, 1 substep with 2
+    /// sweeps: over `mujoco_bench.py`'s 101 s the object stays within
     /// 0.016 mm of its settled height and comes to rest (0.01 mm/s), as MuJoCo's does (0.007 mm)
     /// and as rapier's 8- and 16-substep solutions do (0.01-0.04 mm). A single sweep ends
     /// 1.3 mm low and still moving; 2-4 substeps with one sweep each creep upward by 3-8 mm
@@ -214,17 +216,17 @@ pub struct PinchState {
     pub object_speed_mm_s: f64,
     /// Object angular speed, rad/s.
     pub object_spin_rad_s: f64,
-    /// Solver normal force of each pad on the object (f1, f2), mean over the last 100
-    /// steps, N.
+    /// Normal force of each pad on the object (f1, f2), mean over the last 100 steps, N: the
+    /// solver's contact force on the rigid pads, the pressure field's on the compliant ones.
     pub pad_forces_n: [f64; 2],
 }
 
 /// The pinch scene in rapier.
 pub struct Pinch {
     pw: PhysicsWorld,
-    pads: [PadCollider; 2],
-    /// The compliant pads, their links' bodies and the joints that carry their loads
-    /// (`None` for the rigid pads).
+    /// The rigid pads' colliders (empty with the compliant pads).
+    pads: Vec<PadCollider>,
+    /// The compliant pads and the fingers they load (`None` for the rigid pads).
     compliant: Option<Compliant>,
     object_body: RigidBodyHandle,
     object_collider: ColliderHandle,
@@ -236,13 +238,96 @@ pub struct Pinch {
     recent_forces_n: Vec<[f64; 2]>,
 }
 
-/// The pinch's compliant pads.
+/// The pinch's compliant pads and its fingers, which the pads' coupled step integrates
+/// (`sim::pads::coupling`): with nothing else touching them, the fingers need no rapier
+/// bodies.
 struct Compliant {
     pads: CompliantPads,
-    links: [RigidBodyHandle; 2],
-    joints: [ImpulseJointHandle; 2],
-    /// Scratch: the links' poses at the step's start and end, mm.
+    fingers: [FingerState; 2],
+    /// Scratch: the pad links' poses a step back and now, mm.
     poses_mm: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>>,
+}
+
+/// One finger of the compliant pinch: its fixed base and its joints' angles and rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FingerState {
+    /// The base hinge's frame, world, m.
+    base_m: Isometry3<f64>,
+    /// Proximal and distal angles, rad, and rates, rad/s.
+    q: Vector2<f64>,
+    qdot: Vector2<f64>,
+}
+
+impl FingerState {
+    /// The proximal and distal links' poses (their hinges' frames) at angles `q`, world, m:
+    /// pinch.xml's chain, hinges about y, the distal hinge 86.5 mm up the proximal link.
+    fn links_m(&self, q: &Vector2<f64>) -> [Isometry3<f64>; 2] {
+        let hinge = |a: f64| {
+            Isometry3::from_parts(
+                Default::default(),
+                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a),
+            )
+        };
+        let prox = self.base_m * hinge(q[0]);
+        let up = Isometry3::translation(0.0, 0.0, f64::from(PROXIMAL_LENGTH_M));
+        [prox, prox * up * hinge(q[1])]
+    }
+
+    /// The finger as the coupled step sees it over a step of `h_s`: joint axes and origins,
+    /// rates, the step impedance M(q) + h kv + h^2 kp and the free momentum
+    /// M qdot + h (kp (q_target - q) + tau_gravity). The servo is pinch.xml's (its 1.5 N m
+    /// clamp is far from the pinch's 0.3 N m); the Coriolis and centrifugal terms, of the
+    /// order of m l^2 qdot^2 (below 1e-4 N m while the fingers close and hold), are left out.
+    fn model(&self, h_s: f64) -> Finger {
+        let [prox, dist] = self.links_m(&self.q);
+        let y = Vector3::y();
+        let axes = [prox.rotation * y, dist.rotation * y];
+        let origins = [prox.translation.vector, dist.translation.vector];
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let mut m = Matrix2::zeros();
+        let mut tau_g = Vector2::zeros();
+        for (pose, (mass, com_z, inertia), joints) in [(prox, PROXIMAL, 1), (dist, DISTAL, 2)] {
+            let c = pose * nalgebra::Point3::new(0.0, 0.0, com_z);
+            let r = pose.rotation.to_rotation_matrix().into_inner();
+            let i_world = r * Matrix3::from_diagonal(&Vector3::from(inertia)) * r.transpose();
+            let jv = |j: usize| {
+                if j < joints {
+                    axes[j].cross(&(c.coords - origins[j]))
+                } else {
+                    Vector3::zeros()
+                }
+            };
+            let jw = |j: usize| {
+                if j < joints {
+                    axes[j]
+                } else {
+                    Vector3::zeros()
+                }
+            };
+            for a in 0..2 {
+                tau_g[a] += jv(a).dot(&(g * mass));
+                for b in 0..2 {
+                    m[(a, b)] += mass * jv(a).dot(&jv(b)) + jw(a).dot(&(i_world * jw(b)));
+                }
+            }
+        }
+        let kv = Matrix2::from_diagonal(&Vector2::new(KV_PROXIMAL, KV_DISTAL));
+        let target = Vector2::from(TARGET_Q_RAD);
+        Finger {
+            axes,
+            origins_m: origins,
+            qdot: self.qdot,
+            impedance: m + kv * h_s + Matrix2::identity() * (KP * h_s * h_s),
+            free: m * self.qdot + (KP * (target - self.q) + tau_g) * h_s,
+        }
+    }
+
+    /// Advance to the rates `qdot` over `h_s` (the implicit step's q1 = q0 + h qdot1), within
+    /// the joints' range.
+    fn advance(&mut self, qdot: Vector2<f64>, h_s: f64) {
+        self.qdot = qdot;
+        self.q = (self.q + qdot * h_s).map(|a| a.clamp(-JOINT_RANGE_RAD, JOINT_RANGE_RAD));
+    }
 }
 
 /// Steps over which [`PinchState::pad_forces_n`] is averaged (a single step's impulses
@@ -255,10 +340,10 @@ fn vec3(v: [f32; 3]) -> Vector {
 
 impl Pinch {
     /// Build the scene at the keyframe `pinch` (pads 0.5 mm from the object, squeeze targets
-    /// set). `None` when the options are out of range (dt outside 1e-5..0.02 s, substeps or
+    /// set). `None` when the options are out of range (dt outside 1e-5..0.1 s, substeps or
     /// sweeps outside 1..64).
     pub fn new(options: PinchOptions) -> Option<Pinch> {
-        let ok_dt = options.dt_s.is_finite() && (1e-5..=0.02).contains(&options.dt_s);
+        let ok_dt = options.dt_s.is_finite() && (1e-5..=0.1).contains(&options.dt_s);
         if !ok_dt
             || !(1..=64).contains(&options.substeps)
             || !(1..=64).contains(&options.pgs_iterations)
@@ -303,14 +388,8 @@ impl Pinch {
         };
         let limits = [-JOINT_RANGE_RAD, JOINT_RANGE_RAD];
         let mut pads = Vec::with_capacity(2);
-        let mut links = Vec::with_capacity(2);
+        let mut fingers = Vec::with_capacity(2);
         let compliant = options.pads == PinchPads::Compliant;
-        // The compliant pads' rubber is the layer's: their convex colliders meet nothing.
-        let pad_groups = if compliant {
-            InteractionGroups::new(Group::GROUP_1, Group::NONE, InteractionTestMode::And)
-        } else {
-            hand
-        };
         for (finger, base) in [
             Pose::IDENTITY,
             Pose::from_parts(
@@ -321,6 +400,15 @@ impl Pinch {
         .into_iter()
         .enumerate()
         {
+            if compliant {
+                fingers.push(FingerState {
+                    base_m: Units::METRES.iso_mm(&base),
+                    q: Vector2::from(START_Q_RAD),
+                    qdot: Vector2::zeros(),
+                });
+                fingers.last_mut()?.base_m.translation.vector /= 1000.0;
+                continue;
+            }
             let root = pw.bodies.insert(RigidBodyBuilder::fixed().pose(base));
             let link = |(mass, com_z, inertia): (f64, f64, [f64; 3]), pose: Pose| {
                 RigidBodyBuilder::dynamic()
@@ -361,11 +449,10 @@ impl Pinch {
                 ColliderBuilder::new(pad_shape.clone())
                     .density(0.0)
                     .friction(FRICTION as f32)
-                    .collision_groups(pad_groups),
+                    .collision_groups(hand),
                 dist,
                 &mut pw.bodies,
             );
-            links.push(dist);
             pads.push(PadCollider {
                 collider,
                 matrix: 4 * finger + 1,
@@ -386,24 +473,21 @@ impl Pinch {
             &mut pw.bodies,
         );
         let compliant = if compliant {
-            let free = || GenericJointBuilder::new(JointAxesMask::empty()).build();
-            let joints = [
-                pw.impulse_joints
-                    .insert(links[0], object_body, free(), true),
-                pw.impulse_joints
-                    .insert(links[1], object_body, free(), true),
-            ];
+            // The pads' step applies the object's weight with its impulse.
+            if let Some(b) = pw.bodies.get_mut(object_body) {
+                b.set_gravity_scale(0.0, true);
+            }
             let pad = super::config::PadOptions::SDH2;
             let layer = Layer::calibrated(
                 pad.stiffness_n_per_mm,
                 pad.dissipation_s_per_m,
                 pad.thickness_mm,
             );
-            let list = [(0, 0, pads[0].matrix), (1, 1, pads[1].matrix)];
+            // The fingertip matrices of fingers 1 and 2 (DSACON32m 1 and 5) on links 0 and 1.
+            let list = [(0, 0, 1), (1, 1, 5)];
             Some(Compliant {
                 pads: CompliantPads::new(layer, &list, pad.samples_per_cell),
-                links: [links[0], links[1]],
-                joints,
+                fingers: [*fingers.first()?, *fingers.get(1)?],
                 poses_mm: vec![None; 2],
             })
         } else {
@@ -411,7 +495,7 @@ impl Pinch {
         };
         Some(Pinch {
             pw,
-            pads: [pads[0], pads[1]],
+            pads,
             compliant,
             object_body,
             object_collider,
@@ -469,98 +553,41 @@ impl Pinch {
         f
     }
 
-    /// One step on the compliant pads; the pads' normal forces at the step's start, N.
+    /// One step on the compliant pads; the pads' normal forces at the step's end, N.
     fn step_compliant(&mut self) -> [f64; 2] {
         let Some(c) = self.compliant.as_mut() else {
             return [0.0; 2];
         };
         let u = Units::METRES;
         let h = self.dt_s;
-        let velocities = |b: &RigidBody| {
-            let (v, w) = (b.linvel(), b.angvel());
-            (
-                Vector3::from(u.mm(v)),
-                Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z)),
-            )
+        let mm = |iso: Isometry3<f64>| {
+            let mut iso = iso;
+            iso.translation.vector *= 1000.0;
+            iso
         };
-        // The links are dynamic: their pose now is the samples' pose, and the pose a step
-        // back along their velocity (a twist about the centre of mass) gives the pad's
-        // velocity.
-        for (slot, &link) in c.poses_mm.iter_mut().zip(&c.links) {
-            *slot = self.pw.bodies.get(link).map(|b| {
-                let now = u.iso_mm(b.position());
-                let (v, w) = velocities(b);
-                let com = Vector3::from(u.mm(b.center_of_mass()));
-                let turn = UnitQuaternion::from_scaled_axis(-w * h);
-                let back = Isometry3::from_parts(
-                    (com - v * h + turn * (now.translation.vector - com)).into(),
-                    turn * now.rotation,
-                );
-                (back, now)
-            });
+        // The samples sit at the pad links' poses now; the poses a step back along the
+        // joints' rates give the pads' velocity.
+        for (slot, f) in c.poses_mm.iter_mut().zip(&c.fingers) {
+            let back = f.links_m(&(f.q - f.qdot * h))[1];
+            let now = f.links_m(&f.q)[1];
+            *slot = Some((mm(back), mm(now)));
         }
+        let models = c.fingers.map(|f| f.model(h));
         let input = StepInput {
             link_poses_mm: &c.poses_mm,
             object_body: self.object_body,
             object_collider: self.object_collider,
             units: u,
-            gravity_m_s2: [0.0, 0.0, 0.0],
+            gravity_m_s2: [0.0, 0.0, -9.81],
             mu: FRICTION,
             h_s: h,
         };
-        let loads = c.pads.loads(&self.pw, &input);
-        let object = self.pw.bodies.get(self.object_body).map(|b| {
-            let (v, w) = velocities(b);
-            (
-                u.iso_mm(b.position()),
-                Vector3::from(u.mm(b.center_of_mass())),
-                v,
-                w,
-            )
-        });
-        for body in [self.object_body, c.links[0], c.links[1]] {
-            if let Some(b) = self.pw.bodies.get_mut(body) {
-                b.reset_forces(false);
-            }
-        }
-        for (pad, &link) in c.links.iter().enumerate() {
-            let load = loads.iter().find(|l| l.link == pad);
-            let link_state = self.pw.bodies.get(link).map(|b| {
-                let (v, w) = velocities(b);
-                (
-                    u.iso_mm(b.position()),
-                    Vector3::from(u.mm(b.center_of_mass())),
-                    v,
-                    w,
-                )
-            });
-            let (joint, loose) = match (load, link_state, object) {
-                (Some(load), Some((lp, lc, lv, lw)), Some((op, oc, ov, ow))) => {
-                    let p = load.frame_mm.translation.vector;
-                    let to_frame = load.frame_mm.rotation.inverse();
-                    let rel_v = (ov + ow.cross(&(p - oc))) - (lv + lw.cross(&(p - lc)));
-                    let relative = [to_frame * rel_v, to_frame * (ow - lw)];
-                    joint_of(load, &lp, &op, &relative, u)
-                }
-                _ => (
-                    GenericJointBuilder::new(JointAxesMask::empty()).build(),
-                    Vector3::zeros(),
-                ),
-            };
-            if let Some(j) = self.pw.impulse_joints.get_mut(c.joints[pad], true) {
-                j.data = joint;
-            }
-            if loose.norm_squared() > 0.0 {
-                let at = load.map(|l| u.point(l.frame_mm.translation.vector.into()));
-                if let Some(at) = at {
-                    let f = u.si(loose.into());
-                    if let Some(b) = self.pw.bodies.get_mut(self.object_body) {
-                        b.add_force_at_point(f, at, true);
-                    }
-                    if let Some(b) = self.pw.bodies.get_mut(link) {
-                        b.add_force_at_point(-f, at, true);
-                    }
-                }
+        let qdot = c.pads.step_coupled(&mut self.pw, &input, &models, &Some);
+        for (f, (model, qdot)) in c.fingers.iter_mut().zip(models.iter().zip(qdot)) {
+            // Without a loaded sample the coupled step has not run: the finger moves freely.
+            let qdot = qdot.or_else(|| model.impedance.try_inverse().map(|a| a * model.free));
+            if let Some(qd) = qdot {
+                f.advance(qd, h);
             }
         }
         self.pw.step();

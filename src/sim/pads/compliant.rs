@@ -17,7 +17,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3, Vector6};
 use rapier3d::prelude::*;
 
 /// Active-set passes of the stick/slip decision per step.
-const FRICTION_PASSES: usize = 2;
+pub(super) const FRICTION_PASSES: usize = 2;
 
 /// One fingertip pad's patch: its samples, their anchors and last forces.
 #[derive(Debug, Clone)]

@@ -1,230 +1,495 @@
-//! The pads on dynamic finger links: each loaded patch's linearised load handed to rapier's
-//! solver as a soft joint between the pad's link and the object, so that the finger's
-//! multibody, its servos and the pad's stiffness are solved together (implicitly). The
-//! hand's links are posed by stiff axis drives, and there the implicit 6x6 step of
-//! [`super::implicit`] with a kinematic pad is enough; a finger held by a soft servo moves
-//! under the pad's reaction within the step, and coupling the two one step late makes the
-//! finger and the object ring against the pad's stiffness (an explicit spring on masses near
-//! 50 g is stable only below about 6 ms at 3 N/mm).
+//! The pads on dynamic finger links: the pinch bench's fingers are multibody links held by
+//! soft position servos, so the pad's reaction moves the finger within the step. Coupling the
+//! two one step late makes finger and object ring against the pad's stiffness (an explicit
+//! spring on masses near 50 g is stable only below about 6 ms at 3 N/mm), and handing each
+//! patch to rapier's solver as a soft joint needs 16-24 Gauss-Seidel sweeps at 20 ms for the
+//! chain finger-object-finger to converge. Here the step is solved directly instead: the
+//! object's 6 dof and each finger's joints in one linearly implicit system,
 //!
-//! The joint is rebuilt every step: its two frames coincide at the patch's stiffness centre
-//! with x along the patch's mean normal, and each axis carries a force-based motor whose
-//! spring and damper are the patch's (the sum of its samples' stiffness along that axis, and
-//! about it for the rotations) and whose target gives the patch's force at the step's start.
-//! rapier solves such a motor as an implicit spring-damper, ERP/CFM style, the discrete
-//! spring of Drake's hydroelastic contact on a patch. The tangential and twist motors are
-//! bounded by Coulomb's mu times the patch's normal force (and its p r integral for the
-//! twist); a patch whose samples all slide carries its tangential force as a plain force.
+//! (M + h G^T (h K + D) G) x1 = M x0 + h f + h G^T (f0 + D u0)
+//!
+//! with x = [object twist; finger joint rates], M the object's mass and each finger's step
+//! impedance (its joint-space mass matrix plus the servo's implicit h kv + h^2 kp), f the
+//! external load (gravity, the servo's pull toward its target), G each sample's relative
+//! velocity (the object's point minus the pad's, u = G x) and (f0, K, D) the samples' forces
+//! and their linearisation, the same as the hand's 6x6 step ([`super::implicit`]). The
+//! samples' end forces then push the object (an impulse) and load the finger links (a force
+//! for rapier's multibody, which integrates the same servo implicitly). Pure math, SI.
 
-use super::compliant::{CompliantPads, StepInput};
-use crate::sim::units::Units;
-use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, UnitQuaternion, Vector3};
+use super::compliant::{Active, CompliantPads, FRICTION_PASSES, StepInput};
+use super::implicit::{Body, Loaded};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use rapier3d::prelude::*;
+use std::ops::AddAssign;
 
-/// Below this stiffness (N/mm, N mm/rad) an axis carries no motor.
-const NEGLIGIBLE: f64 = 1e-9;
-
-/// One patch's load at the step's start, linearised about its stiffness centre: world frame,
-/// mm, N, s.
+/// A finger as the coupled step sees it: two revolute joints in series, world frame, SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct PatchLoad {
-    /// Index of the patch in the pads' list.
-    pub patch: usize,
-    /// The model link carrying the pad.
-    pub link: usize,
-    /// The joint's frame: origin at the stiffness centre, x along the patch's mean normal.
-    pub frame_mm: Isometry3<f64>,
-    /// Force on the object along the frame's axes, N.
-    pub force_n: Vector3<f64>,
-    /// Torque on the object about the frame's axes at its origin, N mm.
-    pub torque_n_mm: Vector3<f64>,
-    /// Stiffness along the axes, N/mm, and about them, N mm/rad.
-    pub stiffness_lin: Vector3<f64>,
-    pub stiffness_ang: Vector3<f64>,
-    /// Damping along the axes, N s/mm, and about them, N mm s/rad.
-    pub damping_lin: Vector3<f64>,
-    pub damping_ang: Vector3<f64>,
-    /// Coulomb's bound on the tangential force, N, and on the twist, N mm.
-    pub friction_limit_n: f64,
-    pub twist_limit_n_mm: f64,
+pub(crate) struct Finger {
+    /// The joints' unit axes.
+    pub axes: [Vector3<f64>; 2],
+    /// Points on the joints' axes, m.
+    pub origins_m: [Vector3<f64>; 2],
+    /// The joints' rates, rad/s.
+    pub qdot: Vector2<f64>,
+    /// The step's impedance A = M(q) + h kv + h^2 kp, kg m^2.
+    pub impedance: Matrix2<f64>,
+    /// The free momentum b = M qdot0 + h (kp (q_target - q) + tau_gravity), so that
+    /// A qdot1 = b + h J^T f_pad.
+    pub free: Vector2<f64>,
 }
 
-/// A sample's stiffness (or damping) matrix: `t` across the normal `n` and `n` along it.
+impl Finger {
+    /// The Jacobian of the velocity of the distal link's point `p_m` (world, m) over the
+    /// joint rates: columns axis_j x (p - o_j).
+    fn jacobian(&self, p_m: &Vector3<f64>) -> [Vector3<f64>; 2] {
+        [0, 1].map(|j| self.axes[j].cross(&(p_m - self.origins_m[j])))
+    }
+}
+
+/// The result of a coupled step: each loaded sample's force on the object at the step's end
+/// (N, world, in the order of the samples given) and the state at the end.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Coupled {
+    pub forces_n: Vec<Vector3<f64>>,
+    /// The object's twist at the end, [m/s; rad/s].
+    pub object_twist: [Vector3<f64>; 2],
+    /// Each finger's joint rates at the end, rad/s.
+    pub finger_qdot: Vec<Vector2<f64>>,
+}
+
+/// A sample's stiffness-like matrix: `along` on its normal, `across` in its plane.
 fn sample_matrix(n: &Vector3<f64>, along: f64, across: f64) -> Matrix3<f64> {
     Matrix3::identity() * across + n * n.transpose() * (along - across)
 }
 
+/// Unknowns of the coupled step: the object's twist and two fingers' joint rates.
+const DOF: usize = 10;
+
+/// One linearly implicit step of `h_s` of the object `body` (centre of mass `com_m`) and the
+/// two `fingers` under the `loaded` samples, each on finger `finger` (an index into
+/// `fingers`; another value couples it to no finger), and the external wrench `external` on
+/// the object ([N; N m] about its centre of mass). `None` when the system is singular.
+pub(crate) fn coupled_step(
+    body: &Body,
+    com_m: &Vector3<f64>,
+    fingers: &[Finger; 2],
+    loaded: &[(Loaded, usize)],
+    external: &[Vector3<f64>; 2],
+    h_s: f64,
+) -> Option<Coupled> {
+    let h = h_s;
+    // The mass-like matrix and the free right-hand side.
+    let mut a = SMatrix::<f64, DOF, DOF>::zeros();
+    let mut rhs = SVector::<f64, DOF>::zeros();
+    let mut x0 = SVector::<f64, DOF>::zeros();
+    let mass = 1.0 / body.inv_mass_per_kg;
+    let inertia = body.inv_inertia.try_inverse()?;
+    let iw = inertia * body.angvel_rad_s;
+    for k in 0..3 {
+        a[(k, k)] = mass;
+        rhs[k] = mass * body.linvel_m_s[k] + h * external[0][k];
+        rhs[3 + k] = iw[k] + h * external[1][k];
+        x0[k] = body.linvel_m_s[k];
+        x0[3 + k] = body.angvel_rad_s[k];
+    }
+    a.fixed_view_mut::<3, 3>(3, 3).copy_from(&inertia);
+    for (fi, f) in fingers.iter().enumerate() {
+        let o = 6 + 2 * fi;
+        a.fixed_view_mut::<2, 2>(o, o).copy_from(&f.impedance);
+        rhs.fixed_rows_mut::<2>(o).add_assign(&f.free);
+        x0.fixed_rows_mut::<2>(o).copy_from(&f.qdot);
+    }
+    // Each sample's relative velocity u = G x = v + w x r - J qdot_finger, and its block of
+    // G^T (h K + D) G h, written out by blocks: with B = h K + D and R = [r]x,
+    // the object's [[B, -B R], [R B, -R B R]], the finger's J^T B J, and the cross terms
+    // [B J; R B J] (negated). Its force at the start plus its damping times u now.
+    let velocity =
+        |x: &SVector<f64, DOF>, r: &Vector3<f64>, j: Option<(usize, &[Vector3<f64>; 2])>| {
+            let v = Vector3::new(x[0], x[1], x[2]);
+            let w = Vector3::new(x[3], x[4], x[5]);
+            let mut u = v + w.cross(r);
+            if let Some((fi, j)) = j {
+                let o = 6 + 2 * fi;
+                u -= j[0] * x[o] + j[1] * x[o + 1];
+            }
+            u
+        };
+    let mut samples = Vec::with_capacity(loaded.len());
+    for (s, fi) in loaded {
+        let jac = fingers
+            .get(*fi)
+            .map(|f| (*fi, f.jacobian(&(com_m + s.r_m))));
+        let b = sample_matrix(
+            &s.normal,
+            h * s.normal_stiffness_n_per_m + s.normal_damping_n_s_per_m,
+            h * s.tangent_stiffness_n_per_m + s.tangent_damping_n_s_per_m,
+        ) * h;
+        let d = sample_matrix(
+            &s.normal,
+            s.normal_damping_n_s_per_m,
+            s.tangent_damping_n_s_per_m,
+        );
+        let r = s.r_m.cross_matrix();
+        let u0 = velocity(&x0, &s.r_m, jac.as_ref().map(|(k, j)| (*k, j)));
+        let f0 = s.force_n + d * u0;
+        let br = b * r;
+        let rb = r * b;
+        a.fixed_view_mut::<3, 3>(0, 0).add_assign(&b);
+        a.fixed_view_mut::<3, 3>(0, 3).add_assign(&(-br));
+        a.fixed_view_mut::<3, 3>(3, 0).add_assign(&rb);
+        a.fixed_view_mut::<3, 3>(3, 3).add_assign(&(-(rb * r)));
+        let fh = f0 * h;
+        rhs.fixed_rows_mut::<3>(0).add_assign(&fh);
+        rhs.fixed_rows_mut::<3>(3).add_assign(&s.r_m.cross(&fh));
+        if let Some((k, j)) = &jac {
+            let o = 6 + 2 * k;
+            let bj = [b * j[0], b * j[1]];
+            for c in 0..2 {
+                let top = -bj[c];
+                let bottom = -(r * bj[c]);
+                a.fixed_view_mut::<3, 1>(0, o + c).add_assign(&top);
+                a.fixed_view_mut::<3, 1>(3, o + c).add_assign(&bottom);
+                a.fixed_view_mut::<1, 3>(o + c, 0)
+                    .add_assign(&top.transpose());
+                a.fixed_view_mut::<1, 3>(o + c, 3)
+                    .add_assign(&bottom.transpose());
+                rhs[o + c] -= j[c].dot(&fh);
+                for e in 0..2 {
+                    a[(o + c, o + e)] += j[c].dot(&bj[e]);
+                }
+            }
+        }
+        samples.push((jac, f0, b / h));
+    }
+    let x1 = a.cholesky()?.solve(&rhs);
+    if !x1.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some(Coupled {
+        forces_n: loaded
+            .iter()
+            .zip(&samples)
+            .map(|((s, _), (jac, f0, b))| {
+                f0 - b * velocity(&x1, &s.r_m, jac.as_ref().map(|(k, j)| (*k, j)))
+            })
+            .collect(),
+        object_twist: [
+            Vector3::new(x1[0], x1[1], x1[2]),
+            Vector3::new(x1[3], x1[4], x1[5]),
+        ],
+        finger_qdot: (0..2)
+            .map(|fi| Vector2::new(x1[6 + 2 * fi], x1[7 + 2 * fi]))
+            .collect(),
+    })
+}
+
 impl CompliantPads {
-    /// Gather the loaded samples (as [`CompliantPads::step`] does) and return each loaded
-    /// patch's linearised load, without stepping the object: the caller hands the loads to
-    /// rapier. The patches' forces, points and sample forces are those at the step's start.
-    pub fn loads(&mut self, pw: &PhysicsWorld, input: &StepInput<'_>) -> Vec<PatchLoad> {
+    /// One step with the pads on fingers the caller integrates, before rapier's step of the
+    /// object: the loaded samples at the links' poses now (`input.link_poses_mm` gives a step
+    /// back and now), the coupled step of the object and the `fingers` (`finger_of_link`
+    /// maps a pad's link to its finger), and the impulse on the object with its weight (its
+    /// rapier gravity scale is 0). Returns each finger's joint rates at the step's end, or
+    /// `None` for all when no sample is loaded (the fingers then move on their own).
+    pub fn step_coupled(
+        &mut self,
+        pw: &mut PhysicsWorld,
+        input: &StepInput<'_>,
+        fingers: &[Finger; 2],
+        finger_of_link: &dyn Fn(usize) -> Option<usize>,
+    ) -> Vec<Option<Vector2<f64>>> {
+        let u = input.units;
+        let h = input.h_s;
+        let mut out = vec![None; fingers.len()];
         if !self.gather(pw, input) {
-            return Vec::new();
+            return out;
         }
-        let n = self.patches.len();
-        // Per patch: sum of normal stiffness, stiffness-weighted point and normal.
-        let mut k_sum = vec![0.0; n];
-        let mut centre = vec![Vector3::zeros(); n];
-        let mut normal = vec![Vector3::zeros(); n];
-        for a in &self.active {
-            let l = &a.loaded;
-            let k = l.normal_stiffness_n_per_m;
-            k_sum[a.patch] += k;
-            centre[a.patch] += a.world_mm.coords * k;
-            normal[a.patch] += l.normal * k;
-            let fn0 = l.normal.dot(&l.force_n).max(0.0);
+        let Some(body) = pw.bodies.get(input.object_body) else {
+            return out;
+        };
+        let per_m = u.per_m();
+        let mp = body.mass_properties();
+        let inv_i = mp.effective_world_inv_inertia;
+        let col = |e: Vector| {
+            let c = inv_i * e;
+            Vector3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)) * per_m * per_m
+        };
+        let w = body.angvel();
+        let obj = Body {
+            inv_mass_per_kg: f64::from(mp.effective_inv_mass.x),
+            inv_inertia: Matrix3::from_columns(&[col(Vector::X), col(Vector::Y), col(Vector::Z)]),
+            linvel_m_s: Vector3::from(u.mm(body.linvel())) / 1000.0,
+            angvel_rad_s: Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z)),
+        };
+        let com_m = Vector3::from(u.mm(body.center_of_mass())) / 1000.0;
+        let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
+        let dynamic = body.is_dynamic() && obj.inv_mass_per_kg > 0.0;
+        let mut result = None;
+        let mut loaded: Vec<(Loaded, usize)> = Vec::new();
+        if dynamic && !self.active.is_empty() {
+            for pass in 0..FRICTION_PASSES {
+                loaded.clear();
+                loaded.extend(self.active.iter().map(|a| {
+                    let link = self.patches[a.patch].link;
+                    (a.loaded, finger_of_link(link).unwrap_or(usize::MAX))
+                }));
+                let Some(st) = coupled_step(
+                    &obj,
+                    &com_m,
+                    fingers,
+                    &loaded,
+                    &[weight_n, Vector3::zeros()],
+                    h,
+                ) else {
+                    break;
+                };
+                let changed = pass + 1 < FRICTION_PASSES
+                    && slide_outside_the_cone(&mut self.active, &st.forces_n, input.mu);
+                result = Some(st);
+                if !changed {
+                    break;
+                }
+            }
+        }
+        let mut weight = vec![0.0; self.patches.len()];
+        let mut point = vec![Vector3::zeros(); self.patches.len()];
+        let mut impulse = [weight_n * h, Vector3::zeros()];
+        for (i, a) in self.active.iter().enumerate() {
+            let f = result
+                .as_ref()
+                .and_then(|st| st.forces_n.get(i).copied())
+                .unwrap_or(a.loaded.force_n);
+            let fn1 = a.loaded.normal.dot(&f).max(0.0);
             let p = &mut self.patches[a.patch];
-            p.sample_force_n[a.sample] = fn0;
-            p.force_n += l.force_n;
-        }
-        let mut loads: Vec<PatchLoad> = Vec::new();
-        for (pi, p) in self.patches.iter_mut().enumerate() {
-            if k_sum[pi] <= 0.0 || normal[pi].norm() <= 0.0 {
-                continue;
+            p.sample_force_n[a.sample] = fn1;
+            p.force_n += f;
+            weight[a.patch] += fn1;
+            point[a.patch] += a.world_mm.coords * fn1;
+            if result.is_some() {
+                impulse[0] += f * h;
+                impulse[1] += a.loaded.r_m.cross(&f) * h;
             }
-            let c = Point3::from(centre[pi] / k_sum[pi]);
-            p.point_mm = c;
-            let e1 = normal[pi].normalize();
-            let rot = UnitQuaternion::from_rotation_matrix(
-                &Rotation3::rotation_between(&Vector3::x(), &e1).unwrap_or_else(|| {
-                    Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-                }),
-            );
-            loads.push(PatchLoad {
-                patch: pi,
-                link: p.link,
-                frame_mm: Isometry3::from_parts(c.coords.into(), rot),
-                force_n: Vector3::zeros(),
-                torque_n_mm: Vector3::zeros(),
-                stiffness_lin: Vector3::zeros(),
-                stiffness_ang: Vector3::zeros(),
-                damping_lin: Vector3::zeros(),
-                damping_ang: Vector3::zeros(),
-                friction_limit_n: 0.0,
-                twist_limit_n_mm: 0.0,
-            });
         }
-        for a in &self.active {
-            let Some(load) = loads.iter_mut().find(|l| l.patch == a.patch) else {
-                continue;
-            };
-            let l = &a.loaded;
-            // Everything in the joint's frame, mm.
-            let to_frame = load.frame_mm.rotation.inverse();
-            let r = to_frame * (a.world_mm - load.frame_mm.translation.vector).coords;
-            let nl = to_frame * l.normal;
-            let f = to_frame * l.force_n;
-            // N/m -> N/mm.
-            let k = sample_matrix(
-                &nl,
-                l.normal_stiffness_n_per_m / 1000.0,
-                l.tangent_stiffness_n_per_m / 1000.0,
-            );
-            let d = sample_matrix(
-                &nl,
-                l.normal_damping_n_s_per_m / 1000.0,
-                l.tangent_damping_n_s_per_m / 1000.0,
-            );
-            load.force_n += f;
-            load.torque_n_mm += r.cross(&f);
-            for ax in 0..3 {
-                let e = Vector3::ith(ax, 1.0);
-                load.stiffness_lin[ax] += e.dot(&(k * e));
-                load.damping_lin[ax] += e.dot(&(d * e));
-                // A rotation about e moves the sample by e x r.
-                let m = e.cross(&r);
-                load.stiffness_ang[ax] += m.dot(&(k * m));
-                load.damping_ang[ax] += m.dot(&(d * m));
+        for (i, p) in self.patches.iter_mut().enumerate() {
+            if weight[i] > 0.0 {
+                p.point_mm = nalgebra::Point3::from(point[i] / weight[i]);
             }
-            let fn0 = nl.dot(&f).max(0.0);
-            load.friction_limit_n += input.mu * fn0;
-            load.twist_limit_n_mm += input.mu * fn0 * (r - nl * nl.dot(&r)).norm();
         }
-        loads
+        if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {
+            let j = impulse[0];
+            b.apply_impulse(u.si([j.x, j.y, j.z]), true);
+            let t = impulse[1].map(|x| u.torque(x));
+            b.apply_torque_impulse(Vector::new(t.x, t.y, t.z), true);
+        }
+        if let Some(st) = result {
+            for (o, q) in out.iter_mut().zip(st.finger_qdot) {
+                *o = Some(q);
+            }
+        }
+        out
     }
 }
 
-/// The rapier joint carrying `load` between the pad's link body (pose `link_mm`) and the
-/// object (pose `object_mm`), in a world of unit `u`; `relative` is the object's velocity at
-/// the frame's origin relative to the pad's, [linear mm/s; angular rad/s] in the frame's
-/// axes. Returns the joint and the part of the force (N, world) that no motor can carry
-/// (the tangential force of a patch sliding whole), for the caller to apply as a force.
-///
-/// rapier's force-based motor on an axis is, solved implicitly over the step h,
-/// `f = k (target - x1) + (k h + d) v_target - d v1` with x1 = h v1 here (the frames coincide
-/// at the start). The patch's linearised force is `f0 + d v0 - (k h + d) v1`, so the target
-/// is `(f0 + d v0) / k` with no target velocity. Stiffness in a world of length unit L is
-/// N/m whatever L (force and length scale alike), damping N s/m, forces N per_m, torques and
-/// rotational stiffness N m per_m^2.
-pub(crate) fn joint_of(
-    load: &PatchLoad,
-    link_mm: &Isometry3<f64>,
-    object_mm: &Isometry3<f64>,
-    relative: &[Vector3<f64>; 2],
-    u: Units,
-) -> (GenericJoint, Vector3<f64>) {
-    let mut joint = GenericJointBuilder::new(JointAxesMask::empty())
-        .local_frame1(u.pose(&(link_mm.inverse() * load.frame_mm)))
-        .local_frame2(u.pose(&(object_mm.inverse() * load.frame_mm)))
-        .contacts_enabled(true)
-        .build();
-    let mut loose = Vector3::zeros();
-    let axes = [
-        (JointAxis::LinX, JointAxis::AngX),
-        (JointAxis::LinY, JointAxis::AngY),
-        (JointAxis::LinZ, JointAxis::AngZ),
-    ];
-    for (ax, (lin, ang)) in axes.into_iter().enumerate() {
-        // Linear: N/mm -> N/m, N s/mm -> N s/m.
-        let (f, k, d) = (
-            load.force_n[ax],
-            load.stiffness_lin[ax],
-            load.damping_lin[ax],
-        );
-        if k > NEGLIGIBLE {
-            let max = if ax == 0 {
-                f32::MAX
-            } else {
-                (load.friction_limit_n * u.per_m()) as f32
-            };
-            let target_mm = (f + d * relative[0][ax]) / k;
-            joint
-                .set_motor_model(lin, MotorModel::ForceBased)
-                .set_motor(
-                    lin,
-                    u.length(target_mm),
-                    0.0,
-                    (k * 1000.0) as f32,
-                    (d * 1000.0) as f32,
-                )
-                .set_motor_max_force(lin, max);
-        } else {
-            loose[ax] = f;
+/// The samples whose stick force at the step's end would leave the friction cone slide on its
+/// bound; `true` if any changed.
+fn slide_outside_the_cone(active: &mut [Active], forces_n: &[Vector3<f64>], mu: f64) -> bool {
+    let mut changed = false;
+    for (a, f1) in active.iter_mut().zip(forces_n) {
+        if a.loaded.tangent_stiffness_n_per_m == 0.0 {
+            continue;
         }
-        // Angular: N mm/rad -> N m/rad.
-        let (t, k, d) = (
-            load.torque_n_mm[ax],
-            load.stiffness_ang[ax],
-            load.damping_ang[ax],
-        );
-        if k > NEGLIGIBLE {
-            let max = if ax == 0 {
-                u.torque(load.twist_limit_n_mm / 1000.0)
-            } else {
-                f32::MAX
-            };
-            joint
-                .set_motor_model(ang, MotorModel::ForceBased)
-                .set_motor(
-                    ang,
-                    ((t + d * relative[1][ax]) / k) as f32,
-                    0.0,
-                    u.torque(k / 1000.0),
-                    u.torque(d / 1000.0),
-                )
-                .set_motor_max_force(ang, max);
+        let n = a.loaded.normal;
+        let fn1 = n.dot(f1).max(0.0);
+        let ft1 = f1 - n * n.dot(f1);
+        if ft1.norm() > mu * fn1 * (1.0 + 1e-9) {
+            let fn0 = n.dot(&a.loaded.force_n);
+            a.loaded.force_n = n * fn0 + ft1 / ft1.norm() * a.limit_n;
+            a.loaded.tangent_stiffness_n_per_m = 0.0;
+            a.loaded.tangent_damping_n_s_per_m = 0.0;
+            changed = true;
         }
     }
-    (joint, load.frame_mm.rotation * loose)
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::implicit;
+    use super::*;
+    use nalgebra::Vector6;
+
+    fn body(mass_kg: f64, v: [f64; 3], w: [f64; 3]) -> Body {
+        let i = 0.4 * mass_kg * 0.02 * 0.02;
+        Body {
+            inv_mass_per_kg: 1.0 / mass_kg,
+            inv_inertia: Matrix3::identity() / i,
+            linvel_m_s: Vector3::from(v),
+            angvel_rad_s: Vector3::from(w),
+        }
+    }
+
+    /// A finger that does not move: an enormous impedance, no free momentum.
+    fn fixed_finger() -> Finger {
+        Finger {
+            axes: [Vector3::y(), Vector3::y()],
+            origins_m: [Vector3::zeros(), Vector3::new(0.0, 0.0, 0.05)],
+            qdot: Vector2::zeros(),
+            impedance: Matrix2::identity() * 1e15,
+            free: Vector2::zeros(),
+        }
+    }
+
+    fn sample(r: [f64; 3], n: [f64; 3], f: [f64; 3], kn: f64, kt: f64) -> Loaded {
+        Loaded {
+            r_m: Vector3::from(r),
+            normal: Vector3::from(n).normalize(),
+            force_n: Vector3::from(f),
+            normal_stiffness_n_per_m: kn,
+            normal_damping_n_s_per_m: 0.003 * kn,
+            tangent_stiffness_n_per_m: kt,
+            tangent_damping_n_s_per_m: 0.001 * kt,
+        }
+    }
+
+    /// On fingers that cannot move, the coupled step is the hand's 6x6 step on a kinematic
+    /// pad: the same object twist and the same end forces.
+    #[test]
+    fn on_fixed_fingers_it_is_the_six_dof_step() {
+        let b = body(0.06, [0.01, -0.02, 0.005], [0.3, -0.1, 0.2]);
+        let com = Vector3::new(0.033, 0.0, 0.11);
+        let samples = [
+            sample(
+                [-0.02, 0.004, 0.001],
+                [1.0, 0.0, 0.1],
+                [1.2, 0.1, 0.2],
+                400.0,
+                300.0,
+            ),
+            sample(
+                [-0.02, -0.006, -0.002],
+                [1.0, 0.1, 0.0],
+                [0.9, -0.2, 0.1],
+                350.0,
+                0.0,
+            ),
+            sample(
+                [0.02, 0.0, 0.003],
+                [-1.0, 0.0, 0.05],
+                [-1.5, 0.0, 0.3],
+                500.0,
+                380.0,
+            ),
+        ];
+        let external = [Vector3::new(0.0, 0.0, -0.59), Vector3::new(0.0, 0.001, 0.0)];
+        let h = 0.02;
+        let six = implicit::step(
+            &b,
+            &samples,
+            &Vector6::new(external[0].x, external[0].y, external[0].z, 0.0, 0.001, 0.0),
+            h,
+        )
+        .expect("the 6x6 step solves");
+        let loaded: Vec<(Loaded, usize)> = samples
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (*s, i % 2))
+            .collect();
+        let coupled = coupled_step(
+            &b,
+            &com,
+            &[fixed_finger(), fixed_finger()],
+            &loaded,
+            &external,
+            h,
+        )
+        .expect("the coupled step solves");
+        let twist = [coupled.object_twist[0], coupled.object_twist[1]];
+        for k in 0..3 {
+            assert!(
+                (twist[0][k] - six.v1[k]).abs() < 1e-9,
+                "{twist:?} vs {:?}",
+                six.v1
+            );
+            assert!(
+                (twist[1][k] - six.v1[3 + k]).abs() < 1e-9,
+                "{twist:?} vs {:?}",
+                six.v1
+            );
+        }
+        for (f, s) in coupled.forces_n.iter().zip(&samples) {
+            let expected = s.end_force(
+                &six.v1,
+                &(six.v1 - Vector6::new(0.01, -0.02, 0.005, 0.3, -0.1, 0.2)),
+                h,
+            );
+            assert!((f - expected).norm() < 1e-6, "{f} vs {expected}");
+        }
+    }
+
+    /// A 1-D check against the closed form: an object of mass m pressed by a sample of
+    /// stiffness k on a finger whose first joint turns about y at the origin with the pad at
+    /// height L (its point moves along x at L qdot, effective mass I / L^2). Backward Euler
+    /// over h of the pair, written out by hand:
+    ///   m (v1 - v0) = h f1,  I (w1 - w0) = -h L f1 + h tau,  f1 = f0 - k h (v1 - L w1).
+    #[test]
+    fn a_finger_and_an_object_on_one_spring_follow_backward_euler() {
+        let (m, inertia, l, k, h) = (0.06, 2e-4, 0.1, 3000.0, 0.02);
+        let (v0, w0, f0, tau) = (0.01, -0.05, 2.0, 0.25);
+        let b = Body {
+            inv_mass_per_kg: 1.0 / m,
+            inv_inertia: Matrix3::identity() / 1e-5,
+            linvel_m_s: Vector3::new(v0, 0.0, 0.0),
+            angvel_rad_s: Vector3::zeros(),
+        };
+        let finger = Finger {
+            axes: [Vector3::y(), Vector3::y()],
+            origins_m: [Vector3::zeros(), Vector3::new(0.0, 0.0, 0.05)],
+            qdot: Vector2::new(w0, 0.0),
+            impedance: Matrix2::new(inertia, 0.0, 0.0, 1e15),
+            free: Vector2::new(inertia * w0 + h * tau, 0.0),
+        };
+        // The sample at the pad point (0, 0, L), on the object's centre of mass.
+        let s = Loaded {
+            r_m: Vector3::zeros(),
+            normal: Vector3::x(),
+            force_n: Vector3::new(f0, 0.0, 0.0),
+            normal_stiffness_n_per_m: k,
+            normal_damping_n_s_per_m: 0.0,
+            tangent_stiffness_n_per_m: 0.0,
+            tangent_damping_n_s_per_m: 0.0,
+        };
+        let com = Vector3::new(0.0, 0.0, l);
+        let c = coupled_step(
+            &b,
+            &com,
+            &[finger, fixed_finger()],
+            &[(s, 0)],
+            &[Vector3::zeros(); 2],
+            h,
+        )
+        .expect("solves");
+        // Solve the two equations for v1 and w1 (Cramer).
+        // (m + k h^2) v1 - k h^2 L w1 = m v0 + h f0
+        // -k h^2 L v1 + (I + k h^2 L^2) w1 = I w0 + h tau - h L f0
+        let (a11, a12, a22) = (m + k * h * h, -k * h * h * l, inertia + k * h * h * l * l);
+        let (r1, r2) = (m * v0 + h * f0, inertia * w0 + h * tau - h * l * f0);
+        let det = a11 * a22 - a12 * a12;
+        let v1 = (r1 * a22 - a12 * r2) / det;
+        let w1 = (a11 * r2 - a12 * r1) / det;
+        assert!(
+            (c.object_twist[0].x - v1).abs() < 1e-12,
+            "{} vs {v1}",
+            c.object_twist[0].x
+        );
+        assert!(
+            (c.finger_qdot[0][0] - w1).abs() < 1e-12,
+            "{} vs {w1}",
+            c.finger_qdot[0][0]
+        );
+        let f1 = f0 - k * h * (v1 - l * w1);
+        assert!(
+            (c.forces_n[0].x - f1).abs() < 1e-9,
+            "{} vs {f1}",
+            c.forces_n[0].x
+        );
+    }
 }
