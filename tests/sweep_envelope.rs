@@ -301,3 +301,10 @@ fn the_shipped_envelope_campaigns_load_and_their_grids_name_varied_paths() {
     }
     assert!(n >= 8, "{n} envelope campaigns");
 }
+
+/// A mesh object's path is relative to its scenario: the run's file, written into another
+/// folder, names the mesh by its absolute path, and reproduces the row from there.
+#[test]
+fn only_run_reproduces_a_mesh_objects_run_from_another_folder() {
+    reproduce(&root().join("campaigns/egg.toml"), 1, 2);
+}
