@@ -10,8 +10,10 @@ use sdh2_testbed::controller::{
     Controller, ControllerParams, Event, GradientSource, MeasureKind, QualityParams, StepRecord,
     StopReason,
 };
-use sdh2_testbed::grasp::{BaseMeasure, GraspState, Measure, QualityMeasure, Weights};
-use sdh2_testbed::hand::{Finger, JointVector};
+use sdh2_testbed::grasp::{
+    BaseMeasure, GraspState, Measure, QualityMeasure, Weights, friction_check,
+};
+use sdh2_testbed::hand::{Finger, JointVector, PlanarJoints};
 use sdh2_testbed::kinematics::{Vec2, fk};
 use support::rolling_circle::{RollingCircle, plant as circle, plant_params};
 
@@ -72,26 +74,40 @@ fn drive(p: ControllerParams) -> Run {
 
 /// The measure sensed on the plant `snap` with the joints of `finger` moved by `dq`.
 fn sensed_value(m: &Measure, snap: Snapshot, finger: Finger, dq: [f64; 2], mu: f64) -> f64 {
-    let mut w = RollingCircle::new(22.0, snap.center, 2.0, snap.joints);
+    try_sensed_value(m, 22.0, snap, finger, dq, mu).unwrap_or_else(|| panic!("lost contact"))
+}
+
+/// [`sensed_value`] on a circle of radius `r`; `None` where a pad loses contact.
+fn try_sensed_value(
+    m: &Measure,
+    r: f64,
+    snap: Snapshot,
+    finger: Finger,
+    dq: [f64; 2],
+    mu: f64,
+) -> Option<f64> {
+    let mut w = RollingCircle::new(r, snap.center, 2.0, snap.joints);
     let mut q = snap.joints.planar();
     let (a, b) = q.finger(finger);
     q.set_finger(finger, a + dq[0], b + dq[1]);
     w.command(&snap.joints.with_planar(q));
     let obs = w.observe();
-    assert!(obs.pads.iter().all(|p| p.in_contact), "lost contact");
+    if !obs.pads.iter().all(|p| p.in_contact) {
+        return None;
+    }
     let q = obs.joints.planar();
     let c = Finger::BOTH.map(|f| {
         let (a, b) = q.finger(f);
         fk(f, a, b, obs.pads[f.index()].cgx_mm).unwrap_or_else(|e| panic!("{e}"))
     });
-    m.value(&GraspState {
+    Some(m.value(&GraspState {
         joints: q,
         points_mm: [c[0].point, c[1].point],
         normals: [c[0].normal, c[1].normal],
         cgx_mm: obs.pads.map(|p| p.cgx_mm),
         grasp_force_n: 0.5 * (obs.pads[0].force_n + obs.pads[1].force_n),
         mu,
-    })
+    }))
 }
 
 fn central_difference(m: &Measure, snap: Snapshot, finger: Finger, mu: f64) -> [f64; 2] {
@@ -192,22 +208,256 @@ fn online_manipulability_gradient_converges_to_its_central_difference() {
     converges_to_the_central_difference(MeasureKind::Manipulability, None);
 }
 
-#[test]
-#[ignore = "not met yet: on this plant friction_margin falls from 0.031 to 0.0004 (its optimum, 0) in 8 accepted steps and the run stops there; the last 5 estimates are within 6 deg, but the test asks for 10 steps (issue 22 report)"]
-fn online_friction_margin_gradient_converges_to_its_central_difference() {
-    converges_to_the_central_difference(MeasureKind::FrictionMargin, None);
+/// Where the circle sits in the placements of the non-smooth measures' tests: (radius mm,
+/// centre x mm, centre z mm). The first is [`circle`]'s.
+const PLACEMENTS: [(f64, f64, f64); 10] = [
+    (22.0, 33.0, 125.0),
+    (22.0, 31.0, 125.0),
+    (22.0, 33.0, 123.0),
+    (22.0, 33.0, 121.0),
+    (22.0, 33.0, 129.0),
+    (20.0, 33.0, 125.0),
+    (24.0, 33.0, 125.0),
+    (21.0, 32.0, 123.0),
+    (23.0, 34.0, 127.0),
+    (22.0, 30.0, 128.0),
+];
+
+fn drive_on(p: ControllerParams, (r, x, z): (f64, f64, f64)) -> (Run, Vec<u32>) {
+    let mut c = Controller::new(p).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = RollingCircle::new(r, Vec2::new(x, z), 2.0, JointVector::ZERO);
+    let mut run = Run {
+        records: Vec::new(),
+        snapshots: Vec::new(),
+        stop: None,
+    };
+    // The estimator's samples when each accepted step was planned: one per sensed step
+    // after step 0, accepted or undone.
+    let mut samples = Vec::new();
+    let mut sensed = 0u32;
+    for _ in 0..400_000 {
+        let cmd = c.update(&w.observe());
+        for e in &cmd.events {
+            match e {
+                Event::StepAccepted(r) => {
+                    if !run.records.is_empty() {
+                        sensed += 1;
+                    }
+                    samples.push(sensed);
+                    run.records.push(*r);
+                    run.snapshots.push(Snapshot {
+                        center: w.center,
+                        joints: w.joints,
+                    });
+                }
+                Event::ExplorationUndone { .. } => sensed += 1,
+                Event::Stopped(r) => run.stop = Some(*r),
+                _ => {}
+            }
+        }
+        w.command(&cmd.targets);
+        if run.stop.is_some() {
+            break;
+        }
+    }
+    (run, samples)
+}
+
+/// The measure on the plant rebuilt around `snap` (radius `r`) with the joints at `q_deg`,
+/// where the controller could hold it: both pads touching, F within the force band, both
+/// contacts inside their friction cones; `None` elsewhere.
+fn held_value(
+    m: &Measure,
+    p: &ControllerParams,
+    r: f64,
+    snap: Snapshot,
+    q_deg: [f64; 4],
+) -> Option<f64> {
+    let mut w = RollingCircle::new(r, snap.center, 2.0, snap.joints);
+    w.command(&snap.joints.with_planar(PlanarJoints::from_deg(q_deg)));
+    let obs = w.observe();
+    if !obs.pads.iter().all(|p| p.in_contact) {
+        return None;
+    }
+    let force = 0.5 * (obs.pads[0].force_n + obs.pads[1].force_n);
+    if !(p.min_force_n..=p.max_force_n).contains(&force) {
+        return None;
+    }
+    let q = obs.joints.planar();
+    let c = Finger::BOTH.map(|f| {
+        let (a, b) = q.finger(f);
+        fk(f, a, b, obs.pads[f.index()].cgx_mm).unwrap_or_else(|e| panic!("{e}"))
+    });
+    let s = GraspState {
+        joints: q,
+        points_mm: [c[0].point, c[1].point],
+        normals: [c[0].normal, c[1].normal],
+        cgx_mm: obs.pads.map(|p| p.cgx_mm),
+        grasp_force_n: force,
+        mu: p.mu,
+    };
+    let inside = friction_check(
+        s.points_mm[0],
+        s.normals[0],
+        s.points_mm[1],
+        s.normals[1],
+        p.mu,
+    );
+    inside.holds().then(|| m.value(&s))
+}
+
+/// The plant's optimum of `m` near `snap`, found without the controller: a random-direction
+/// pattern search over the four joints (400 trial moves per round, the radius halved after a
+/// round without a better point, from 2 deg down to 1e-4 deg), over the configurations
+/// [`held_value`] accepts.
+fn searched_optimum(m: &Measure, p: &ControllerParams, r: f64, snap: Snapshot) -> f64 {
+    let mut x = snap.joints.planar().to_deg();
+    let mut fx = held_value(m, p, r, snap, x).unwrap_or(f64::INFINITY);
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut unit = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut radius = 2.0;
+    while radius > 1e-4 {
+        let mut better = false;
+        for _ in 0..400 {
+            let y: [f64; 4] = std::array::from_fn(|i| x[i] + radius * unit());
+            if let Some(fy) = held_value(m, p, r, snap, y)
+                && fy < fx
+            {
+                (x, fx) = (y, fy);
+                better = true;
+            }
+        }
+        if !better {
+            radius *= 0.5;
+        }
+    }
+    fx
+}
+
+/// What a run of `kind` on placement `pl` did: (steps, the share of the plant's possible
+/// improvement it achieved, the median angle of its settled estimates to the central
+/// difference, how many settled estimates there were).
+struct Outcome {
+    steps: usize,
+    share: f64,
+    median_deg: f64,
+    settled: usize,
+}
+
+/// The estimator has 5 parameters: from 5 samples on its estimate is determined (settled).
+const SETTLED_SAMPLES: u32 = 5;
+
+fn outcome(kind: MeasureKind, terms: Option<Weights>, pl: (f64, f64, f64)) -> Outcome {
+    let p = params(online(kind, terms));
+    let m = p.quality.measure();
+    let (run, samples) = drive_on(p.clone(), pl);
+    let n = run.records.len();
+    assert!(
+        n >= 2,
+        "{} at {pl:?}: {n} steps, stop {:?}",
+        m.name(),
+        run.stop
+    );
+    let last = *run.snapshots.last().unwrap();
+    let best = searched_optimum(m, &p, pl.0, last);
+    let v0 = run.records[0].quality.value;
+    let vn = run.records[n - 1].quality.value;
+    let share = (v0 - vn) / (v0 - best.min(vn));
+    let mut a = Vec::new();
+    for (i, (r, s)) in run.records.iter().zip(&run.snapshots).enumerate() {
+        let Some(est) = r.quality.gradient_estimate else {
+            continue;
+        };
+        if samples[i] < SETTLED_SAMPLES {
+            continue;
+        }
+        if let Some(cd) = central_difference_on(m, pl.0, *s, independent(r.k), p.mu) {
+            a.push(angle_deg(est, cd));
+        }
+    }
+    eprintln!(
+        "{} at {pl:?}: {n} steps, stop {:?}, {v0:.5} -> {vn:.5}, optimum {best:.5}, share {share:.3}, settled angles {a:.1?}",
+        m.name(),
+        run.stop
+    );
+    Outcome {
+        steps: n,
+        share,
+        median_deg: if a.is_empty() { f64::NAN } else { median(&a) },
+        settled: a.len(),
+    }
+}
+
+/// [`central_difference`] on a circle of radius `r`; `None` where a probe loses contact.
+fn central_difference_on(
+    m: &Measure,
+    r: f64,
+    snap: Snapshot,
+    finger: Finger,
+    mu: f64,
+) -> Option<[f64; 2]> {
+    let d = |dq: [f64; 2]| try_sensed_value(m, r, snap, finger, dq, mu);
+    Some([
+        (d([H_RAD, 0.0])? - d([-H_RAD, 0.0])?) / (2.0 * H_RAD),
+        (d([0.0, H_RAD])? - d([0.0, -H_RAD])?) / (2.0 * H_RAD),
+    ])
+}
+
+/// The property the issue asks of the online estimate, on a plant whose optimum is known
+/// (found by [`searched_optimum`], without the controller), at each of the ten placements:
+/// the run achieves at least 90 % of the fall of the measure the plant allows from its grasp
+/// to that optimum, and its settled estimates (5 samples or more) are within a median 15 deg
+/// of the central difference.
+///
+/// These targets are the issue's (15 deg) and the property's (the optimum reached, within a
+/// tenth), not bounds from a measurement: the three measures below do not meet them yet, and
+/// the tests stay ignored with what each measured
+/// (`cargo test --release --test quality_online -- --ignored --nocapture`).
+///
+/// The earlier form of these tests asked for 10 accepted steps and the median of the last
+/// 10 estimates. For `friction_margin` that asked for the wrong thing: on the plant's first
+/// placement it falls from 0.031 to 0.0004 (its optimum is 0) in 8 steps, and a run that
+/// reaches the optimum sooner is better, not worse. At the optimum the measure has a kink
+/// (it is |beta| / alpha), so no step from there improves it and the central difference
+/// there is not a gradient. What is asked instead is the optimum reached.
+fn reaches_the_optimum_at_every_placement(kind: MeasureKind, terms: Option<Weights>) {
+    let mut bad = Vec::new();
+    for pl in PLACEMENTS {
+        let o = outcome(kind, terms, pl);
+        if o.share < 0.9 || o.median_deg.is_nan() || o.median_deg > 15.0 {
+            bad.push(format!(
+                "{pl:?}: {} steps, {:.0} % of the possible fall, median {:.1} deg over {} settled estimates",
+                o.steps,
+                100.0 * o.share,
+                o.median_deg,
+                o.settled
+            ));
+        }
+    }
+    assert!(bad.is_empty(), "not met at:\n{}", bad.join("\n"));
 }
 
 #[test]
-#[ignore = "not met yet: joint_limit_distance is a max over joints; on this plant theta3 and theta6 tie, the worst joint switches from step to step and the smooth local model's estimates are 22-71 deg off where the reference is not zero (median of the last 10: 22.9 deg, asked 15; it falls 0.111 -> 0.019 in 31 steps) (issue 22 report)"]
-fn online_joint_limit_distance_gradient_converges_to_its_central_difference() {
-    converges_to_the_central_difference(MeasureKind::JointLimitDistance, None);
+#[ignore = "not met yet: friction_margin reaches 94-100 % of its possible fall at 6 of 10 placements, but stops at 12-24 % at the four off the plant's height (z 121, 127, 128, 129 mm) while its estimates there are within a median 0.1-9.7 deg: the step, not the estimate, fails (an undone step does not bring the circle back, so the retries are judged against the reading before the undo); at r = 20 mm it starts next to its optimum and its settled estimates, at the kink, are a median 100 deg off (issue 22, quality3 report)"]
+fn online_friction_margin_drives_the_measure_to_its_optimum() {
+    reaches_the_optimum_at_every_placement(MeasureKind::FrictionMargin, None);
 }
 
 #[test]
-#[ignore = "not met yet: on this plant the weighted comfort + friction_margin reaches its optimum in 8 accepted steps and the run stops there; the last 5 estimates are within 5 deg, but the test asks for 10 steps (issue 22 report)"]
-fn online_weighted_gradient_converges_to_its_central_difference() {
-    converges_to_the_central_difference(
+#[ignore = "not met yet: joint_limit_distance is a maximum over joints; the descent keeps the worst joints tied, where the measure has no gradient, and the smooth local model's settled estimates are a median 12-51 deg off the central difference (which there is 0 or along one joint) at every placement; the runs achieve 21-97 % of the possible fall (issue 22, quality3 report)"]
+fn online_joint_limit_distance_drives_the_measure_to_its_optimum() {
+    reaches_the_optimum_at_every_placement(MeasureKind::JointLimitDistance, None);
+}
+
+#[test]
+#[ignore = "not met yet: the weighted comfort + 0.5 friction_margin does not reach its optimum on the first placement (0.0150 -> 0.0072 in 8 steps where the plant allows 0.0062: it stops on friction_margin's kink); over the 10 placements it achieves 12-97 % of the possible fall, 12-26 % at the four off the plant's height although its estimates there are within a median 0.2-18 deg (issue 22, quality3 report)"]
+fn online_weighted_drives_the_measure_to_its_optimum() {
+    reaches_the_optimum_at_every_placement(
         MeasureKind::Weighted,
         Some(
             Weights::from_pairs(&[
@@ -217,4 +467,114 @@ fn online_weighted_gradient_converges_to_its_central_difference() {
             .unwrap(),
         ),
     );
+}
+
+/// A run on [`circle`] whose pads read the barycentres with noise: each reading adds to
+/// cgx a uniform draw in +-`noise_mm` (xorshift from `seed`). Returns the driving measure
+/// without the noise (on the plant as it was) at the first and last accepted steps, the
+/// accepted steps and the controller's measured noise.
+fn drive_noisy(p: ControllerParams, seed: u64, noise_mm: f64) -> (f64, f64, usize, f64) {
+    let m = *p.quality.measure();
+    let mu = p.mu;
+    let mut c = Controller::new(p).unwrap_or_else(|e| panic!("{e}"));
+    let mut w = circle();
+    let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut values = Vec::new();
+    for _ in 0..400_000 {
+        let mut obs = w.observe();
+        for pad in &mut obs.pads {
+            pad.cgx_mm += noise_mm * unit();
+        }
+        let cmd = c.update(&obs);
+        for e in &cmd.events {
+            if let Event::StepAccepted(_) = e {
+                let snap = Snapshot {
+                    center: w.center,
+                    joints: w.joints,
+                };
+                let v = try_sensed_value(&m, 22.0, snap, Finger::F1, [0.0; 2], mu);
+                values.push(v.unwrap_or_else(|| panic!("seed {seed}: lost contact")));
+            }
+        }
+        w.command(&cmd.targets);
+        if c.stop_reason().is_some() {
+            break;
+        }
+    }
+    assert!(!values.is_empty(), "seed {seed}: no step accepted");
+    (
+        values[0],
+        values[values.len() - 1],
+        values.len(),
+        c.measured_noise(),
+    )
+}
+
+fn with_readings(kind: MeasureKind, readings: u32) -> ControllerParams {
+    let mut q = online(kind, None);
+    q.noise.readings = readings;
+    params(q)
+}
+
+/// The filter of a noisy measure: with the barycentres read up to +-0.05 mm off,
+/// `friction_margin` read once per step (`readings = 1`, Algorithm 1's single reading)
+/// stops on the noise after 2-12 steps; averaged over the default 4 readings it falls
+/// further (the fall judged without the noise, on the plant). Measured over seeds 1-10
+/// (`cargo test --release --test quality_online -- --nocapture noisy`): the fall with 4
+/// readings exceeds the fall with 1 on 9 of 10 seeds (median 96 % against 50 %); bound 8,
+/// the measured count less one. The measured noise is above 0 with 4 readings on every
+/// seed (0.0009-0.0035) and 0 with 1. At +-0.1 and +-0.2 mm, 4 readings fall further on 7 of
+/// 10 seeds only: the filter does not make a measure of any noise usable.
+const NOISE_MM: f64 = 0.05;
+
+#[test]
+fn noisy_friction_margin_falls_further_with_averaged_readings() {
+    let mut better = 0;
+    for seed in 1..=10 {
+        let (a0, a1, an, sigma1) = drive_noisy(
+            with_readings(MeasureKind::FrictionMargin, 1),
+            seed,
+            NOISE_MM,
+        );
+        let (b0, b1, bn, sigma4) = drive_noisy(
+            with_readings(MeasureKind::FrictionMargin, 4),
+            seed,
+            NOISE_MM,
+        );
+        let (fall1, fall4) = ((a0 - a1) / a0, (b0 - b1) / b0);
+        eprintln!(
+            "seed {seed}: 1 reading: {an} steps, fall {:.1} %; 4 readings: {bn} steps, fall {:.1} %, sigma {sigma4:.5}",
+            100.0 * fall1,
+            100.0 * fall4
+        );
+        assert_eq!(
+            sigma1, 0.0,
+            "seed {seed}: a single reading measures no noise"
+        );
+        assert!(sigma4 > 0.0, "seed {seed}: 4 readings measured no noise");
+        if fall4 > fall1 {
+            better += 1;
+        }
+    }
+    assert!(
+        better >= 8,
+        "4 readings fell further on {better} of 10 seeds"
+    );
+}
+
+/// A measure of the joints alone reads the same every time: it is read once whatever
+/// `readings` says, so the run is the same step for step.
+#[test]
+fn a_joint_measure_is_read_once() {
+    let one = drive(with_readings(MeasureKind::Comfort, 1));
+    let eight = drive(with_readings(MeasureKind::Comfort, 8));
+    assert!(one.records.len() > 10, "{} steps", one.records.len());
+    assert_eq!(one.records, eight.records);
+    assert_eq!(one.stop, eight.stop);
 }

@@ -104,6 +104,35 @@ pub struct Controller {
     exploring: bool,
     /// Exploratory steps undone in a row.
     explore_retries: u32,
+    /// The readings of the step being sensed.
+    readings: Readings,
+    /// The standard deviation of the driving measure's readings at step 0.
+    noise_sigma: f64,
+}
+
+/// The readings of the step being sensed (the filter of a noisy measure): the sums of the
+/// driving measure's and every single measure's values, and Welford's running mean and sum
+/// of squared deviations of the driving measure, for its standard deviation at step 0.
+#[derive(Debug, Clone, Copy, Default)]
+struct Readings {
+    n: u32,
+    value_sum: f64,
+    measures_sum: [f64; 4],
+    mean: f64,
+    m2: f64,
+}
+
+impl Readings {
+    fn add(&mut self, value: f64, measures: [f64; 4]) {
+        self.n += 1;
+        self.value_sum += value;
+        for (s, m) in self.measures_sum.iter_mut().zip(measures) {
+            *s += m;
+        }
+        let d = value - self.mean;
+        self.mean += d / f64::from(self.n);
+        self.m2 += d * (value - self.mean);
+    }
 }
 
 fn max_abs_diff_deg(a: &PlanarJoints, b: &PlanarJoints) -> f64 {
@@ -141,6 +170,8 @@ impl Controller {
             online,
             exploring: false,
             explore_retries: 0,
+            readings: Readings::default(),
+            noise_sigma: 0.0,
         })
     }
 
@@ -172,6 +203,13 @@ impl Controller {
     /// Accepted manipulation steps so far (step 0 excluded).
     pub fn steps(&self) -> u32 {
         self.last.map_or(0, |a| a.record.k)
+    }
+
+    /// The standard deviation of the driving measure over its readings at step 0 with the
+    /// hand at rest (`readings` of them, for a measure of the contacts); 0 before step 0 is
+    /// accepted and with a single reading per step.
+    pub fn measured_noise(&self) -> f64 {
+        self.noise_sigma
     }
 
     /// The paper's stop signal: takes effect before the next step is sensed (at once before
@@ -369,11 +407,29 @@ impl Controller {
             mu: p.mu,
         };
         let measure = *p.quality.measure();
-        let value = if p.quality.is_paper_default() {
+        let mut value = if p.quality.is_paper_default() {
             qc
         } else {
             measure.value(&state)
         };
+        let mut measures = BaseMeasure::ALL.map(|m| m.value(&state));
+        let wanted = p.quality.readings_per_step();
+        if wanted > 1 {
+            // The filter of a noisy measure: the step's value is the mean of `wanted`
+            // readings, each after the hand has settled again.
+            self.readings.add(value, measures);
+            if self.readings.n < wanted {
+                self.phase = Phase::Settling { ticks: 0 };
+                return self.command(Vec::new());
+            }
+            let r = std::mem::take(&mut self.readings);
+            let n = f64::from(r.n);
+            value = r.value_sum / n;
+            measures = r.measures_sum.map(|s| s / n);
+            if self.last.is_none() {
+                self.noise_sigma = (r.m2 / (n - 1.0)).sqrt();
+            }
+        }
         let mut record = StepRecord {
             k: self.k,
             qc,
@@ -389,7 +445,7 @@ impl Controller {
             planned_distance_mm: self.planned_distance_mm.unwrap_or(distance_mm),
             quality: QualityRecord {
                 value,
-                measures: BaseMeasure::ALL.map(|m| m.value(&state)),
+                measures,
                 ..QualityRecord::default()
             },
         };

@@ -16,5 +16,5 @@ pub use params::{ControllerParams, ParamError, SettleParams};
 pub use plan::{
     ForceAction, StepInput, StepPlan, alternating_independent, plan_step, plan_step_along,
 };
-pub use quality::{GradientSource, MeasureKind, OnlineParams, QualityParams};
+pub use quality::{GradientSource, MeasureKind, NoiseParams, OnlineParams, QualityParams};
 pub use types::{Command, Event, Observation, QualityRecord, StepRecord, StopKind, StopReason};

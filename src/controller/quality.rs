@@ -64,6 +64,8 @@ struct QualityFile {
     squeeze_dither_mm: f64,
     #[serde(default = "default_explore_retries")]
     max_explore_retries: u32,
+    #[serde(default = "default_readings")]
+    readings: u32,
 }
 
 fn default_forgetting() -> f64 {
@@ -80,6 +82,9 @@ fn default_squeeze_dither() -> f64 {
 }
 fn default_explore_retries() -> u32 {
     3
+}
+fn default_readings() -> u32 {
+    4
 }
 
 /// The online estimator's constants (scenario keys of `[controller.quality]`).
@@ -109,6 +114,33 @@ pub struct OnlineParams {
     pub max_explore_retries: u32,
 }
 
+/// The filter of a noisy measure (a scenario key of `[controller.quality]`; not used by the
+/// paper's `comfort` with its analytic step, whose single reading stays Algorithm 1's).
+///
+/// A measure computed from the sensed contacts (`friction_margin`, `manipulability`, and a
+/// `weighted` with either: the pads' barycentres and the normals there) changes from one
+/// reading to the next with the hand at rest by about as much as one step changes it, so a
+/// single reading against the previous step's makes the stop rule stop on noise. For such a
+/// measure the value of a step is the mean of `readings` readings, each after the hand has
+/// settled again (a fresh tactile frame each), and the stop rule compares these means: the
+/// noise of the difference falls by sqrt(readings). The accepted values stay monotone, as
+/// Algorithm 1's. A measure of the joints alone (`comfort`, `joint_limit_distance`) reads the
+/// same every time and is read once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseParams {
+    /// `readings`: readings averaged per step for a measure of the contacts, at least 1
+    /// (1: a single reading, the paper's rule). Default 4.
+    pub readings: u32,
+}
+
+impl Default for NoiseParams {
+    fn default() -> Self {
+        NoiseParams {
+            readings: default_readings(),
+        }
+    }
+}
+
 impl Default for OnlineParams {
     fn default() -> Self {
         OnlineParams {
@@ -132,6 +164,8 @@ pub struct QualityParams {
     pub gradient: GradientSource,
     /// The online estimator's constants.
     pub online: OnlineParams,
+    /// The stop rule's allowance for sensing noise.
+    pub noise: NoiseParams,
 }
 
 impl Default for QualityParams {
@@ -142,6 +176,7 @@ impl Default for QualityParams {
             terms: None,
             gradient: GradientSource::Analytic,
             online: OnlineParams::default(),
+            noise: NoiseParams::default(),
         }
     }
 }
@@ -163,12 +198,23 @@ impl QualityParams {
             explore_angle_deg: default_explore_angle(),
             squeeze_dither_mm: default_squeeze_dither(),
             max_explore_retries: default_explore_retries(),
+            readings: default_readings(),
         })
     }
 
     /// The measure driving the run.
     pub fn measure(&self) -> &Measure {
         &self.measure
+    }
+
+    /// Readings averaged per step: `readings` for a measure of the sensed contacts, 1
+    /// otherwise (see [`NoiseParams`]).
+    pub fn readings_per_step(&self) -> u32 {
+        if self.measure.reads_contacts() {
+            self.noise.readings
+        } else {
+            1
+        }
     }
 
     /// The paper's configuration: `comfort` with the per-joint step toward 0.
@@ -199,6 +245,12 @@ impl QualityParams {
             return Err((
                 "quality.warmup_steps",
                 format!("must be at most 1000, got {}", o.warmup_steps),
+            ));
+        }
+        if !(1..=100).contains(&self.noise.readings) {
+            return Err((
+                "quality.readings",
+                format!("must be in 1..=100, got {}", self.noise.readings),
             ));
         }
         if o.max_explore_retries > 100 {
@@ -260,6 +312,9 @@ impl TryFrom<QualityFile> for QualityParams {
                 squeeze_dither_mm: f.squeeze_dither_mm,
                 max_explore_retries: f.max_explore_retries,
             },
+            noise: NoiseParams {
+                readings: f.readings,
+            },
         })
     }
 }
@@ -279,6 +334,31 @@ impl From<QualityParams> for QualityFile {
             explore_angle_deg: q.online.explore_angle_deg,
             squeeze_dither_mm: q.online.squeeze_dither_mm,
             max_explore_retries: q.online.max_explore_retries,
+            readings: q.noise.readings,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn readings_are_read_range_checked_and_used_for_contact_measures_only() {
+        let fm: QualityParams =
+            toml::from_str("measure = \"friction_margin\"\ngradient = \"online\"\nreadings = 8")
+                .unwrap();
+        assert_eq!(fm.noise.readings, 8);
+        assert_eq!(fm.readings_per_step(), 8);
+        let comfort: QualityParams =
+            toml::from_str("measure = \"comfort\"\ngradient = \"online\"\nreadings = 8").unwrap();
+        assert_eq!(comfort.readings_per_step(), 1);
+        assert_eq!(QualityParams::default().noise.readings, 4);
+        assert_eq!(QualityParams::default().readings_per_step(), 1);
+        let mut zero = fm;
+        zero.noise.readings = 0;
+        assert_eq!(zero.check_ranges().unwrap_err().0, "quality.readings");
+        zero.noise.readings = 101;
+        assert_eq!(zero.check_ranges().unwrap_err().0, "quality.readings");
     }
 }

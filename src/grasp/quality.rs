@@ -78,6 +78,15 @@ impl BaseMeasure {
         matches!(self, BaseMeasure::Comfort | BaseMeasure::JointLimitDistance)
     }
 
+    /// Whether the value depends on the sensed contacts (points, normals), which the pads
+    /// read with noise, and not on the joints alone.
+    pub const fn reads_contacts(self) -> bool {
+        matches!(
+            self,
+            BaseMeasure::FrictionMargin | BaseMeasure::Manipulability
+        )
+    }
+
     /// The measure's value at `s`.
     pub fn value(self, s: &GraspState) -> f64 {
         match self {
@@ -356,6 +365,11 @@ impl Weighted {
     pub fn has_analytic_gradient(&self) -> bool {
         self.terms().all(|(m, _)| m.has_analytic_gradient())
     }
+
+    /// Whether any term reads the sensed contacts ([`BaseMeasure::reads_contacts`]).
+    pub fn reads_contacts(&self) -> bool {
+        self.terms().any(|(m, _)| m.reads_contacts())
+    }
 }
 
 impl QualityMeasure for Weighted {
@@ -397,6 +411,14 @@ impl Measure {
         match self {
             Measure::Single(m) => m.has_analytic_gradient(),
             Measure::Weighted(w) => w.has_analytic_gradient(),
+        }
+    }
+
+    /// Whether the value depends on the sensed contacts ([`BaseMeasure::reads_contacts`]).
+    pub fn reads_contacts(&self) -> bool {
+        match self {
+            Measure::Single(m) => m.reads_contacts(),
+            Measure::Weighted(w) => w.reads_contacts(),
         }
     }
 }
