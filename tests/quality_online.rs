@@ -42,34 +42,7 @@ struct Run {
 }
 
 fn drive(p: ControllerParams) -> Run {
-    let mut c = Controller::new(p).unwrap_or_else(|e| panic!("{e}"));
-    let mut w = circle();
-    let mut run = Run {
-        records: Vec::new(),
-        snapshots: Vec::new(),
-        stop: None,
-    };
-    for _ in 0..400_000 {
-        let cmd = c.update(&w.observe());
-        for e in &cmd.events {
-            match e {
-                Event::StepAccepted(r) => {
-                    run.records.push(*r);
-                    run.snapshots.push(Snapshot {
-                        center: w.center,
-                        joints: w.joints,
-                    });
-                }
-                Event::Stopped(r) => run.stop = Some(*r),
-                _ => {}
-            }
-        }
-        w.command(&cmd.targets);
-        if run.stop.is_some() {
-            break;
-        }
-    }
-    run
+    drive_on(p, PLACEMENTS[0]).0
 }
 
 /// The measure sensed on the plant `snap` with the joints of `finger` moved by `dq`.
