@@ -7,15 +7,15 @@
 //! cell, so the force the sensing area applies is the force its image reads.
 
 use crate::hand::PadPart;
-use crate::kinematics::{
-    ARC_CENTER_X3, ARC_CENTER_Y3, ARC_RADIUS_MM, CGX_MAX_MM, FLAT_LENGTH_MM, FLAT_START_X3, FLAT_Y3,
-};
+use crate::kinematics::{self, CGX_MAX_MM, FLAT_START_X3, FLAT_Y3};
 use crate::sim::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
 use crate::tactile::{CELLS_X, MatrixLayout, TEXEL_MM};
 
 /// Point of the pad surface at pad coordinates and the surface's outward unit normal there
-/// (+x on the proximal pad and the fingertip's flat, radial on its arc); link frame. `None`
-/// past the fingertip's tip.
+/// (+x on the proximal pad and the fingertip's flat, radial on its arc); link frame. On the
+/// fingertip it is the paper's surface ([`kinematics::surface_point`]: the link's x is the
+/// paper's y3, its z the x3), with the flat extended below cgx 0 for the rubber's border
+/// rows. `None` past the fingertip's tip.
 pub(crate) fn surface_link_mm(
     part: PadPart,
     cgx_mm: f64,
@@ -27,23 +27,17 @@ pub(crate) fn surface_link_mm(
             [PROXIMAL_PAD_X_MM, cgy_mm, PROXIMAL_PAD_START_Z_MM + cgx_mm],
             flat_normal,
         )),
-        PadPart::Distal => {
-            if cgx_mm < FLAT_LENGTH_MM {
-                Some(([FLAT_Y3, cgy_mm, FLAT_START_X3 + cgx_mm], flat_normal))
-            } else if cgx_mm <= CGX_MAX_MM {
-                let (sin, cos) = ((cgx_mm - FLAT_LENGTH_MM) / ARC_RADIUS_MM).sin_cos();
-                Some((
-                    [
-                        ARC_CENTER_Y3 + ARC_RADIUS_MM * cos,
-                        cgy_mm,
-                        ARC_CENTER_X3 + ARC_RADIUS_MM * sin,
-                    ],
-                    [cos, 0.0, sin],
-                ))
-            } else {
-                None
-            }
+        PadPart::Distal if cgx_mm < 0.0 => {
+            Some(([FLAT_Y3, cgy_mm, FLAT_START_X3 + cgx_mm], flat_normal))
         }
+        PadPart::Distal if cgx_mm <= CGX_MAX_MM => {
+            let s = kinematics::surface_point(cgx_mm).ok()?;
+            Some((
+                [s.point.y, cgy_mm, s.point.x],
+                [s.normal.y, 0.0, s.normal.x],
+            ))
+        }
+        PadPart::Distal => None,
     }
 }
 
