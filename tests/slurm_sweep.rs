@@ -13,8 +13,9 @@ mod support;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use support::cli::{root, sdh2, text};
+use support::poll::{POLL, wait_for_every};
 
 const CAMPAIGN: &str = "campaigns/cylinder.toml";
 /// Rows of the test campaign (the first rows of the shipped 200-run campaign).
@@ -182,7 +183,13 @@ PartitionName=ci Nodes={host} Default=YES MaxTime=INFINITE State=UP
                     d.join("munge/munged.seed").display()
                 )),
         );
-        wait_for(Duration::from_secs(20), || socket.exists(), || c.logs());
+        wait_for_every(
+            "munged's socket",
+            Duration::from_secs(20),
+            POLL,
+            || socket.exists().then_some(()),
+            || c.logs(),
+        );
         c.assert_running();
         let conf = c.conf.clone();
         c.spawn(
@@ -197,21 +204,24 @@ PartitionName=ci Nodes={host} Default=YES MaxTime=INFINITE State=UP
                 .args(["-D", "-N", &host, "-f"])
                 .arg(&conf),
         );
-        let deadline = Instant::now() + Duration::from_secs(90);
-        loop {
-            c.assert_running();
-            let o = c.slurm("sinfo").args(["-h", "-o", "%T"]).output().unwrap();
-            let state = String::from_utf8_lossy(&o.stdout).trim().to_string();
-            if o.status.success() && state.starts_with("idle") {
-                break;
-            }
-            assert!(
-                Instant::now() < deadline,
-                "the node did not come up (state {state:?}):\n{}",
-                c.logs()
-            );
-            std::thread::sleep(Duration::from_millis(500));
-        }
+        // sinfo is a process: asked every 0.5 s, not every poll.
+        let state = std::cell::RefCell::new(String::new());
+        let cluster = std::cell::RefCell::new(&mut c);
+        wait_for_every(
+            "the node idle in sinfo",
+            Duration::from_secs(90),
+            Duration::from_millis(500),
+            || {
+                let mut c = cluster.borrow_mut();
+                c.assert_running();
+                let o = c.slurm("sinfo").args(["-h", "-o", "%T"]).output().unwrap();
+                let s = String::from_utf8_lossy(&o.stdout).trim().to_string();
+                let up = o.status.success() && s.starts_with("idle");
+                *state.borrow_mut() = s;
+                up.then_some(())
+            },
+            || format!("state {:?}:\n{}", state.borrow(), cluster.borrow().logs()),
+        );
         c
     }
 
@@ -234,14 +244,6 @@ PartitionName=ci Nodes={host} Default=YES MaxTime=INFINITE State=UP
             c.env(k, v);
         }
         c.output().unwrap()
-    }
-}
-
-fn wait_for(limit: Duration, mut ok: impl FnMut() -> bool, logs: impl Fn() -> String) {
-    let deadline = Instant::now() + limit;
-    while !ok() {
-        assert!(Instant::now() < deadline, "timed out:\n{}", logs());
-        std::thread::sleep(Duration::from_millis(100));
     }
 }
 

@@ -16,7 +16,19 @@ pub const POLL: Duration = Duration::from_millis(5);
 
 /// Call `check` until it returns `Some`, and return that value; panic naming `what` if
 /// `deadline` passes first.
-pub fn wait_for<T>(what: &str, deadline: Duration, mut check: impl FnMut() -> Option<T>) -> T {
+pub fn wait_for<T>(what: &str, deadline: Duration, check: impl FnMut() -> Option<T>) -> T {
+    wait_for_every(what, deadline, POLL, check, String::new)
+}
+
+/// [`wait_for`] polling every `poll` (for a check that starts a process, say), with
+/// `context()` (logs, the last state seen) in the failure message.
+pub fn wait_for_every<T>(
+    what: &str,
+    deadline: Duration,
+    poll: Duration,
+    mut check: impl FnMut() -> Option<T>,
+    context: impl Fn() -> String,
+) -> T {
     let give_up = Instant::now() + deadline;
     loop {
         if let Some(v) = check() {
@@ -24,9 +36,10 @@ pub fn wait_for<T>(what: &str, deadline: Duration, mut check: impl FnMut() -> Op
         }
         assert!(
             Instant::now() < give_up,
-            "{what}: not reached within {deadline:?}"
+            "{what}: not reached within {deadline:?}\n{}",
+            context()
         );
-        std::thread::sleep(POLL);
+        std::thread::sleep(poll);
     }
 }
 
@@ -53,5 +66,17 @@ mod tests {
     #[should_panic(expected = "never: not reached within")]
     fn fails_naming_the_condition_after_the_deadline() {
         wait_until("never", Duration::from_millis(20), || false);
+    }
+
+    #[test]
+    #[should_panic(expected = "never: not reached within 20ms\nlast seen 7")]
+    fn the_failure_carries_the_context() {
+        wait_for_every(
+            "never",
+            Duration::from_millis(20),
+            POLL,
+            || None::<()>,
+            || "last seen 7".to_string(),
+        );
     }
 }
