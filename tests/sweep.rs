@@ -21,16 +21,45 @@ fn campaign(dir: &Path, name: &str, body: &str) -> PathBuf {
     p
 }
 
-/// Among the first 12 runs of each shipped object campaign (docs/campaigns/<name>/runs.csv,
-/// the rows are deterministic) the full campaigns measured 12 met and 0 dropped for the
-/// cylinder, the ellipsoid and the two-curvature body (before the axis drives, pad strips
-/// and the 3-5 N band: 11, 10 and 12 met). The floors allow one run less, the drop bounds no
-/// more drops.
-const CYLINDER: (usize, u64) = (11, 0);
+/// Floors for the first 12 runs of a shipped object campaign.
+struct Prefix {
+    /// Runs that meet their expected outcome, at least.
+    min_met: usize,
+    /// Objects dropped, at most.
+    max_drops: u64,
+    /// The smallest Qc drop of any run, at least. The scenarios' own criterion (a drop of 0.75,
+    /// 0.35 for the two-curvature body) is far below what the runs measure, so a regression
+    /// that halves the Qc drop of every run would still meet it (seen with the stop rule taking
+    /// a small improvement for a worsening: two-curvature drops of 0.50-0.73, 12 of 12 met).
+    min_qc_drop: f64,
+}
+
+/// Among the first 12 runs of each shipped object campaign (`docs/campaigns/<name>/runs.csv`,
+/// the rows are deterministic; re-measured 2026-12-18 with
+/// `sdh2 sweep campaigns/<name>.toml --runs 12 --out DIR`, rows identical to the docs' first
+/// 12): the cylinder and the two-curvature body meet 12, the ellipsoid 11 (its run 4 stops at a
+/// Qc drop of 0.7285, under the scenario's 0.75), none drops. The met floors are the measured
+/// count minus one (cylinder, two-curvature); the ellipsoid's stays at 11, the measured count
+/// (the floor was set as 12 measured minus one; a floor is not lowered to follow a regression). The Qc drop floor is the
+/// worst run's drop less 0.05, rounded down to two decimals: worst 0.9573 (cylinder run 9),
+/// 0.7285 (ellipsoid run 4), 0.9713 (two-curvature run 4).
+const CYLINDER: Prefix = Prefix {
+    min_met: 11,
+    max_drops: 0,
+    min_qc_drop: 0.90,
+};
 /// Of the 20 runs of `small_cylinder_campaign_reports_its_rows`: measured 20 met, minus one.
 const SMALL_CAMPAIGN_MIN_MET: usize = 19;
-const ELLIPSOID: (usize, u64) = (11, 0);
-const TWO_CURVATURE: (usize, u64) = (11, 0);
+const ELLIPSOID: Prefix = Prefix {
+    min_met: 11,
+    max_drops: 0,
+    min_qc_drop: 0.67,
+};
+const TWO_CURVATURE: Prefix = Prefix {
+    min_met: 11,
+    max_drops: 0,
+    min_qc_drop: 0.92,
+};
 
 /// A quick campaign: few manipulation steps, so each run takes a fraction of a second.
 const QUICK: &str = r#"runs = 6
@@ -576,7 +605,7 @@ fn small_cylinder_campaign_reports_its_rows() {
 /// The first runs of each object's shipped campaign (placement +-6 mm, size +-15 %, mass,
 /// friction, tactile noise): the success rate must not fall below what the full campaign
 /// measured for these rows (see `docs/campaigns/<name>/runs.csv`), nor the drops rise.
-fn object_campaign_prefix(name: &str, runs: usize, (min_met, max_drops): (usize, u64)) {
+fn object_campaign_prefix(name: &str, runs: usize, floors: &Prefix) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join(name);
     let file = root().join("campaigns").join(format!("{name}.toml"));
@@ -592,25 +621,53 @@ fn object_campaign_prefix(name: &str, runs: usize, (min_met, max_drops): (usize,
     let rep = report(&out);
     assert_eq!(rep["ok"], runs as u64, "{rep}");
     let drops = rep["object_dropped"].as_u64().unwrap();
-    assert!(drops <= max_drops, "{name}: {drops} objects dropped: {rep}");
+    assert!(
+        drops <= floors.max_drops,
+        "{name}: {drops} objects dropped: {rep}"
+    );
     let met = rep["met"].as_u64().unwrap() as usize;
     assert!(
-        met >= min_met,
-        "{name}: {met} of the first {runs} runs met their expected outcome, at least {min_met} expected: {rep}"
+        met >= floors.min_met,
+        "{name}: {met} of the first {runs} runs met their expected outcome, at least {} expected: {rep}",
+        floors.min_met
+    );
+    // The worst run's Qc drop, from the rows (computed here, not by the report code).
+    let rows = rows_without_wall(&out);
+    let col = rows[0]
+        .iter()
+        .position(|c| c == "qc_drop_fraction")
+        .unwrap();
+    assert_eq!(rows.len(), runs + 1, "{rows:?}");
+    let (worst_run, worst) = rows[1..]
+        .iter()
+        .map(|r| {
+            r[col]
+                .parse::<f64>()
+                .unwrap_or_else(|e| panic!("{name}: qc_drop_fraction {:?}: {e}", r[col]))
+        })
+        .enumerate()
+        .fold(
+            (0, f64::INFINITY),
+            |a, (i, d)| if d < a.1 { (i, d) } else { a },
+        );
+    assert!(
+        worst >= floors.min_qc_drop,
+        "{name}: run {worst_run} of the first {runs} drops Qc by {worst:.4} only, at least {} expected",
+        floors.min_qc_drop
     );
 }
 
 #[test]
 fn cylinder_campaign_prefix_meets_its_measured_rate() {
-    object_campaign_prefix("cylinder", 12, CYLINDER);
+    object_campaign_prefix("cylinder", 12, &CYLINDER);
 }
 
 #[test]
 fn ellipsoid_campaign_prefix_meets_its_measured_rate() {
-    object_campaign_prefix("ellipsoid", 12, ELLIPSOID);
+    object_campaign_prefix("ellipsoid", 12, &ELLIPSOID);
 }
 
 #[test]
 fn two_curvature_campaign_prefix_meets_its_measured_rate() {
-    object_campaign_prefix("two_curvature", 12, TWO_CURVATURE);
+    object_campaign_prefix("two_curvature", 12, &TWO_CURVATURE);
 }
