@@ -2,25 +2,56 @@
 //! variation only) through one running virtual SDH2, a new connection per run, and on the
 //! simulator. The virtual hand resets its world on every connection, so every run starts
 //! like a simulator run; the runs met through the protocol must match the simulator's
-//! measured count, less at most one.
+//! measured count, less at most one, and each protocol run must drop Qc nearly as far as
+//! measured.
 
 use sdh2_testbed::emulator::{EmulateOptions, spawn_with_factory};
 mod support;
 
 use support::cli::{report, root, sdh2, text as show};
 
-/// The 5-run form of issue 9's parity campaign (about 2.5 min). Measured with 20 runs (the
-/// closing note of issue 9 has the figures): simulator 20/20, protocol 18/20 on a loaded
-/// machine, inside the simulator's 95 % interval; before the virtual firmware stopped adding
-/// its own integral to the simulated servo and the twist friction stopped creeping, 8/20.
+/// The 5-run form of issue 9's parity campaign (about 2.5 min). Re-measured 2026-12-18 on the
+/// compliant pads with the full 20 runs on a loaded two-core machine (the command is in
+/// tests/README.md): simulator 20 of 20 met, protocol 20 of 20, no drop on either; the
+/// smallest Qc drop of a run 0.9825 (simulator), 0.9859 (protocol). (Issue 9 measured 18 of
+/// 20 through the protocol on an older model; before the virtual firmware stopped adding its
+/// own integral to the simulated servo and the twist friction stopped creeping, 8 of 20.)
 /// The simulator's 5 rows are deterministic: measured 5 met; the floor is one less.
 const SIM_MIN_MET: u64 = 4;
-/// Runs the protocol path may meet fewer than the simulator. The protocol path is not
-/// deterministic (wall-clock frame timing), and its worst measured rate is 18 of 20 (0.9). At
-/// that rate 5 runs lose two or more with probability 8.1 % and three or more with 0.86 %
-/// (binomial), so a shortfall of one would fail CI about one time in twelve; two keeps it
-/// under 1 %. A protocol path that loses three of five (a rate near 0.5) still fails.
-const MAX_PROTOCOL_SHORTFALL: u64 = 2;
+/// Runs the protocol path may meet fewer than the simulator: measured minus one. The protocol
+/// path is not deterministic (wall-clock frame timing), but it met 30 of 30 runs measured
+/// (the 20 above and the ten of `hw_e2e`'s measurement). At a rate of 0.95, 5 runs lose two or
+/// more with probability 2.3 % (binomial), at 0.99 with 0.1 %. (It was 2, from the rate 0.9 of
+/// issue 9, which let a protocol path that meets 3 of 5 pass.)
+const MAX_PROTOCOL_SHORTFALL: u64 = 1;
+/// The smallest Qc drop of any protocol run, at least: the worst measured over the 20 runs
+/// (0.9859) less 0.05, rounded down. A protocol path that meets its runs with half the Qc drop
+/// (the scenario asks for 0.75 only) fails here.
+const MIN_PROTOCOL_QC_DROP: f64 = 0.93;
+
+/// The smallest `qc_drop_fraction` of the rows in `dir/runs.csv`, with its run.
+fn worst_qc_drop(dir: &std::path::Path) -> (usize, f64) {
+    let path = dir.join("runs.csv");
+    let mut r = csv::Reader::from_path(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let col = r
+        .headers()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .iter()
+        .position(|c| c == "qc_drop_fraction")
+        .unwrap_or_else(|| panic!("{}: no qc_drop_fraction column", path.display()));
+    r.records()
+        .map(|rec| {
+            let rec = rec.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            rec[col].parse::<f64>().unwrap_or_else(|e| {
+                panic!("{}: qc_drop_fraction {:?}: {e}", path.display(), &rec[col])
+            })
+        })
+        .enumerate()
+        .fold(
+            (0, f64::INFINITY),
+            |a, (i, d)| if d < a.1 { (i, d) } else { a },
+        )
+}
 
 #[test]
 fn parity_campaign_through_the_virtual_hand() {
@@ -82,5 +113,10 @@ fn parity_campaign_through_the_virtual_hand() {
     assert!(
         hw_met + MAX_PROTOCOL_SHORTFALL >= sim_met,
         "protocol: {hw_met} of 5 met, simulator {sim_met}\nsim: {sim}\nhw: {hw}"
+    );
+    let (run, drop) = worst_qc_drop(&hw_out);
+    assert!(
+        drop >= MIN_PROTOCOL_QC_DROP,
+        "protocol run {run} dropped Qc by {drop:.4} only, at least {MIN_PROTOCOL_QC_DROP} expected\nhw: {hw}"
     );
 }
