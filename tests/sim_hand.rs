@@ -257,12 +257,20 @@ const ELLIPSOID_SLIP_BOUND_MM: f64 = 0.01;
 /// Two-curvature body: measured worst 0.0000 mm.
 const TWO_CURVATURE_SLIP_BOUND_MM: f64 = 0.01;
 /// Smallest fall of the object after the fingers open, mm: 80 % of the least measured over the
-/// same placements (121.7 mm, the ellipsoid; 125.8 cylinder, 125.0 two-curvature body),
-/// rounded down. A grasp that still holds after opening falls by nothing.
+/// same placements (121.7 mm, the ellipsoid; 125.8 mm the cylinder and the two-curvature body,
+/// re-measured 2026-12-18), rounded down. A grasp that still holds after opening falls by
+/// nothing.
 const MIN_DROP_AFTER_OPENING_MM: f64 = 97.0;
+/// Smallest force f1's fingertip pad feels at the end of the hold, N: 80 % of the least
+/// measured over the same placements (1.723 N, the ellipsoid; 1.808 N the cylinder and the
+/// two-curvature body), rounded down to 0.05 N. The slip bound alone does not see a softer
+/// pad: at a tenth of the pad stiffness the ellipsoid is still held without slip (0.0000 mm),
+/// and its pad feels 0.762 N.
+const MIN_HELD_PAD_FORCE_N: f64 = 1.35;
 
-/// Close, hold 5 s against gravity, open. Returns (slip during the hold, drop after opening).
-fn hold_and_release(c: &SimConfig) -> (f64, f64) {
+/// Close, hold 5 s against gravity, open. Returns (slip during the hold, drop after opening,
+/// f1's fingertip force at the end of the hold).
+fn hold_and_release(c: &SimConfig) -> (f64, f64, f64) {
     let mut hand = ok(SimHand::new(c));
     grasp(&mut hand, 2.0);
     ok(hand.advance(1.0));
@@ -294,7 +302,7 @@ fn hold_and_release(c: &SimConfig) -> (f64, f64) {
         "hold: slip {slip:.4} mm over 5 s, drop after opening {:.1} mm",
         before[2] - after[2]
     );
-    (slip, before[2] - after[2])
+    (slip, before[2] - after[2], f.force_n)
 }
 
 fn cylinder() -> ObjectShape {
@@ -322,23 +330,35 @@ fn two_curvature() -> ObjectShape {
 
 #[test]
 fn holds_a_cylinder_and_lets_go() {
-    let (slip, drop) = hold_and_release(&object_config(cylinder()));
+    let (slip, drop, force) = hold_and_release(&object_config(cylinder()));
     assert!(slip < CYLINDER_SLIP_BOUND_MM, "slip {slip} mm");
     assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+    assert!(
+        force >= MIN_HELD_PAD_FORCE_N,
+        "f1's pad feels {force:.3} N at the end of the hold, at least {MIN_HELD_PAD_FORCE_N} N expected"
+    );
 }
 
 #[test]
 fn holds_an_ellipsoid_and_lets_go() {
-    let (slip, drop) = hold_and_release(&object_config(ellipsoid()));
+    let (slip, drop, force) = hold_and_release(&object_config(ellipsoid()));
     assert!(slip < ELLIPSOID_SLIP_BOUND_MM, "slip {slip} mm");
     assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+    assert!(
+        force >= MIN_HELD_PAD_FORCE_N,
+        "f1's pad feels {force:.3} N at the end of the hold, at least {MIN_HELD_PAD_FORCE_N} N expected"
+    );
 }
 
 #[test]
 fn holds_the_two_curvature_body_and_lets_go() {
-    let (slip, drop) = hold_and_release(&object_config(two_curvature()));
+    let (slip, drop, force) = hold_and_release(&object_config(two_curvature()));
     assert!(slip < TWO_CURVATURE_SLIP_BOUND_MM, "slip {slip} mm");
     assert!(drop > MIN_DROP_AFTER_OPENING_MM, "dropped only {drop} mm");
+    assert!(
+        force >= MIN_HELD_PAD_FORCE_N,
+        "f1's pad feels {force:.3} N at the end of the hold, at least {MIN_HELD_PAD_FORCE_N} N expected"
+    );
 }
 
 /// The physics is deterministic (the seed only draws tactile noise, which this open-loop
@@ -371,17 +391,19 @@ fn measure_the_hold_slip_over_ten_placements() {
         ("ellipsoid", ellipsoid()),
         ("two_curvature", two_curvature()),
     ] {
-        let (mut worst_slip, mut least_drop) = (0.0f64, f64::INFINITY);
+        let (mut worst_slip, mut least_drop, mut least_force) =
+            (0.0f64, f64::INFINITY, f64::INFINITY);
         for [dx, dz] in placements() {
             let mut c = object_config(shape.clone());
             c.object.position_mm[0] += dx;
             c.object.position_mm[2] += dz;
-            let (slip, drop) = hold_and_release(&c);
+            let (slip, drop, force) = hold_and_release(&c);
             worst_slip = worst_slip.max(slip);
             least_drop = least_drop.min(drop);
+            least_force = least_force.min(force);
         }
         println!(
-            "bounds: {name}: slip worst {worst_slip:.4} mm, drop after opening least {least_drop:.1} mm over 10 placements"
+            "bounds: {name}: slip worst {worst_slip:.4} mm, drop after opening least {least_drop:.1} mm, f1 pad force least {least_force:.3} N over 10 placements"
         );
     }
 }
