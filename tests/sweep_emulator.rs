@@ -11,12 +11,12 @@ mod support;
 use support::cli::{report, root, sdh2, text as show};
 
 /// The 5-run form of issue 9's parity campaign (2.5-3.5 min of wall-clock time). Re-measured
-/// 2026-12-18 on the compliant pads with the full 20 runs on a loaded two-core machine (the
-/// command is in tests/README.md): simulator 20 of 20 met, protocol 20 of 20, no drop on either; the
-/// smallest Qc drop of a run 0.9825 (simulator), 0.9859 (protocol). (Issue 9 measured 18 of
-/// 20 through the protocol on an older model; before the virtual firmware stopped adding its
-/// own integral to the simulated servo and the twist friction stopped creeping, 8 of 20.)
-/// The simulator's 5 rows are deterministic: measured 5 met; the floor is one less.
+/// 2026-12-18 on the compliant pads with the full 20 runs on a loaded two-core machine (the command
+/// is in tests/README.md): simulator 20 of 20 met, protocol 20 of 20, no drop on either; the
+/// smallest Qc drop of a run 0.9825 (simulator), 0.9859 (protocol). (Issue 9 measured 18 of 20
+/// through the protocol on an older model; before the virtual firmware stopped adding its own
+/// integral to the simulated servo and the twist friction stopped creeping, 8 of 20.) The
+/// simulator's 5 rows are deterministic: measured 5 met; the floor is one less.
 const SIM_MIN_MET: u64 = 4;
 /// Runs the protocol path may meet fewer than the simulator: measured minus one. The protocol
 /// path is not deterministic (wall-clock frame timing), but it met 30 of 30 runs measured
