@@ -35,12 +35,12 @@ struct Prefix {
 }
 
 /// Among the first 12 runs of each shipped object campaign (`docs/campaigns/<name>/runs.csv`,
-/// the rows are deterministic; re-measured 2026-12-18 with
-/// `sdh2 sweep campaigns/<name>.toml --runs 12 --out DIR`, rows identical to the docs' first
-/// 12): the cylinder and the two-curvature body meet 12, the ellipsoid 11 (its run 4 stops at a
-/// Qc drop of 0.7285, under the scenario's 0.75), none drops. The met floors are the measured
-/// count minus one (cylinder, two-curvature); the ellipsoid's stays at 11, the measured count
-/// (the floor was set as 12 measured minus one; a floor is not lowered to follow a regression). The Qc drop floor is the
+/// the rows are deterministic; re-measured 2026-12-18 with `sdh2 sweep campaigns/<name>.toml
+/// --runs 12 --out DIR`, rows identical to the docs' first 12): the cylinder and the
+/// two-curvature body meet 12, the ellipsoid 11 (its run 4 stops at a Qc drop of 0.7285, under
+/// the scenario's 0.75), none drops. The met floors are the measured count minus one (cylinder,
+/// two-curvature); the ellipsoid's stays at 11, the measured count (the floor was set as 12
+/// measured minus one; a floor is not lowered to follow a regression). The Qc drop floor is the
 /// worst run's drop less 0.05, rounded down to two decimals: worst 0.9573 (cylinder run 9),
 /// 0.7285 (ellipsoid run 4), 0.9713 (two-curvature run 4).
 const CYLINDER: Prefix = Prefix {
