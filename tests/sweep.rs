@@ -39,8 +39,9 @@ struct Prefix {
 /// --runs 12 --out DIR`, rows identical to the docs' first 12): the cylinder and the
 /// two-curvature body meet 12, the ellipsoid 11 (its run 4 stops at a Qc drop of 0.7285, under
 /// the scenario's 0.75), none drops. The met floors are the measured count minus one (cylinder,
-/// two-curvature); the ellipsoid's stays at 11, the measured count (the floor was set as 12
-/// measured minus one; a floor is not lowered to follow a regression). The Qc drop floor is the
+/// two-curvature); the ellipsoid's stays at 11, the measured count (it was set as 12 measured
+/// minus one; lowering it would loosen the test, which is for a physics change to argue). The Qc
+/// drop floor is the
 /// worst run's drop less 0.05, rounded down to two decimals: worst 0.9573 (cylinder run 9),
 /// 0.7285 (ellipsoid run 4), 0.9713 (two-curvature run 4).
 const CYLINDER: Prefix = Prefix {
