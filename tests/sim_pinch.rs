@@ -45,31 +45,26 @@ fn the_pinch_holds_the_cylinder_with_mujocos_pad_forces() {
 }
 
 /// The compliant pads and the soft-servo fingers are stepped together, implicitly, so they
-/// hold at MuJoCo's coarsest holding step, 20 ms, with the default sweeps: over 60 s the
-/// object holds by `mujoco_bench.py`'s rule and the two pads' pressure fields carry the
-/// same force (measured 2.2885 N each, equal to 1e-12; 2.23 N at 1 ms).
+/// hold at 35 ms steps, beyond MuJoCo's coarsest holding step on the same scene (24 ms),
+/// with the default sweeps: over 60 s the object holds by `mujoco_bench.py`'s rule and the
+/// two pads' pressure fields carry the same force (measured 2.323 N each, equal to 1e-12;
+/// 2.2885 N at 20 ms, 2.2292 N at 1 ms).
 #[test]
-fn the_compliant_pinch_holds_at_20_ms_steps_with_balanced_pads() {
+fn the_compliant_pinch_holds_at_35_ms_steps_with_balanced_pads() {
     let mut p = scene(PinchOptions {
-        dt_s: 0.02,
+        dt_s: 0.035,
         ..PinchOptions::default()
     });
-    p.step(50);
+    p.step(29);
     let settled = p.state();
     for _ in 0..3 {
-        p.step(1000);
+        p.step(571);
         let now = p.state();
         assert!(pinch_holds(settled.object_z_mm, &now), "{now:?}");
         let [a, b] = now.pad_forces_n;
-        assert!(
-            (2.0..4.0).contains(&a) && (2.0..4.0).contains(&b),
-            "{now:?}"
-        );
-        assert!(
-            (a - b).abs() < 0.01 * a.max(b),
-            "the pads disagree: {now:?}"
-        );
-        // 20 ms and 1 ms agree on the grip: 2.29 against 2.23 N.
+        assert!((2.0..4.0).contains(&a) && (2.0..4.0).contains(&b), "{now:?}");
+        assert!((a - b).abs() < 0.01 * a.max(b), "the pads disagree: {now:?}");
+        // 35 ms and 1 ms agree on the grip: 2.32 against 2.23 N.
         assert!((a - 2.23).abs() < 0.15, "{now:?}");
     }
 }
