@@ -62,8 +62,14 @@ fn the_compliant_pinch_holds_at_35_ms_steps_with_balanced_pads() {
         let now = p.state();
         assert!(pinch_holds(settled.object_z_mm, &now), "{now:?}");
         let [a, b] = now.pad_forces_n;
-        assert!((2.0..4.0).contains(&a) && (2.0..4.0).contains(&b), "{now:?}");
-        assert!((a - b).abs() < 0.01 * a.max(b), "the pads disagree: {now:?}");
+        assert!(
+            (2.0..4.0).contains(&a) && (2.0..4.0).contains(&b),
+            "{now:?}"
+        );
+        assert!(
+            (a - b).abs() < 0.01 * a.max(b),
+            "the pads disagree: {now:?}"
+        );
         // 35 ms and 1 ms agree on the grip: 2.32 against 2.23 N.
         assert!((a - 2.23).abs() < 0.15, "{now:?}");
     }

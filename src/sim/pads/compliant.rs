@@ -73,6 +73,52 @@ impl Patch {
     }
 }
 
+/// The object as the implicit steps see it: at its centre of mass, SI.
+pub(super) fn object_body(body: &RigidBody, u: Units) -> Body {
+    let per_m = u.per_m();
+    let mp = body.mass_properties();
+    let inv_i = mp.effective_world_inv_inertia;
+    let col = |e: Vector| {
+        let c = inv_i * e;
+        Vector3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)) * per_m * per_m
+    };
+    let w = body.angvel();
+    Body {
+        inv_mass_per_kg: f64::from(mp.effective_inv_mass.x),
+        inv_inertia: Matrix3::from_columns(&[col(Vector::X), col(Vector::Y), col(Vector::Z)]),
+        linvel_m_s: Vector3::from(u.mm(body.linvel())) / 1000.0,
+        angvel_rad_s: Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z)),
+    }
+}
+
+/// The samples whose stick force at the step's end (`end_force` of the sample's index and
+/// scratch) would leave the friction cone slide, on its bound; `true` if any changed.
+pub(super) fn slide_outside_the_cone(
+    active: &mut [Active],
+    end_force: impl Fn(usize, &Active) -> Vector3<f64>,
+    mu: f64,
+) -> bool {
+    let mut changed = false;
+    for (i, a) in active.iter_mut().enumerate() {
+        if a.loaded.tangent_stiffness_n_per_m == 0.0 {
+            continue;
+        }
+        let f1 = end_force(i, a);
+        let n = a.loaded.normal;
+        let fn1 = n.dot(&f1).max(0.0);
+        let ft1 = f1 - n * n.dot(&f1);
+        if ft1.norm() > mu * fn1 * (1.0 + 1e-9) {
+            let fn0 = n.dot(&a.loaded.force_n);
+            let dir = ft1 / ft1.norm();
+            a.loaded.force_n = n * fn0 + dir * a.limit_n;
+            a.loaded.tangent_stiffness_n_per_m = 0.0;
+            a.loaded.tangent_damping_n_s_per_m = 0.0;
+            changed = true;
+        }
+    }
+    changed
+}
+
 /// Distance from `p` to the box `lo..hi` (0 inside), mm.
 fn box_distance_mm(lo: &[f64; 3], hi: &[f64; 3], p: &Point3<f64>) -> f64 {
     (0..3)
@@ -309,9 +355,6 @@ impl CompliantPads {
             return;
         };
         let dynamic = body.is_dynamic();
-        let v_com = Vector3::from(u.mm(body.linvel()));
-        let w = body.angvel();
-        let w = Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z));
         let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
         if self.active.is_empty() {
             if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {
@@ -319,21 +362,8 @@ impl CompliantPads {
             }
             return;
         }
-        // The object: at its centre of mass, SI.
         let per_m = u.per_m();
-        let mp = body.mass_properties();
-        let inv_i = mp.effective_world_inv_inertia;
-        let col = |e: Vector| {
-            let c = inv_i * e;
-            Vector3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)) * per_m * per_m
-        };
-        let inv_inertia = Matrix3::from_columns(&[col(Vector::X), col(Vector::Y), col(Vector::Z)]);
-        let obj = Body {
-            inv_mass_per_kg: f64::from(mp.effective_inv_mass.x),
-            inv_inertia,
-            linvel_m_s: v_com / 1000.0,
-            angvel_rad_s: w,
-        };
+        let obj = object_body(body, u);
         // The external wrench the step sees: the weight, and the user's force and torque
         // (a disturbance), which rapier applies itself.
         let uf = body.user_force();
@@ -355,26 +385,8 @@ impl CompliantPads {
                 if pass + 1 == FRICTION_PASSES {
                     break;
                 }
-                // Samples whose stick force would leave the cone slide, on the bound.
-                let mut changed = false;
-                for a in &mut self.active {
-                    if a.loaded.tangent_stiffness_n_per_m == 0.0 {
-                        continue;
-                    }
-                    let f1 = a.loaded.end_force(&st.v1, &st.dv, h);
-                    let n = a.loaded.normal;
-                    let fn1 = n.dot(&f1).max(0.0);
-                    let ft1 = f1 - n * n.dot(&f1);
-                    if ft1.norm() > input.mu * fn1 * (1.0 + 1e-9) {
-                        let fn0 = n.dot(&a.loaded.force_n);
-                        let dir = ft1 / ft1.norm();
-                        a.loaded.force_n = n * fn0 + dir * a.limit_n;
-                        a.loaded.tangent_stiffness_n_per_m = 0.0;
-                        a.loaded.tangent_damping_n_s_per_m = 0.0;
-                        changed = true;
-                    }
-                }
-                if !changed {
+                let end = |_: usize, a: &Active| a.loaded.end_force(&st.v1, &st.dv, h);
+                if !slide_outside_the_cone(&mut self.active, end, input.mu) {
                     break;
                 }
             }

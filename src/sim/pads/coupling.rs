@@ -16,7 +16,9 @@
 //! samples' end forces then push the object (an impulse) and load the finger links (a force
 //! for rapier's multibody, which integrates the same servo implicitly). Pure math, SI.
 
-use super::compliant::{Active, CompliantPads, FRICTION_PASSES, StepInput};
+use super::compliant::{
+    Active, CompliantPads, FRICTION_PASSES, StepInput, object_body, slide_outside_the_cone,
+};
 use super::implicit::{Body, Loaded};
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use rapier3d::prelude::*;
@@ -206,20 +208,7 @@ impl CompliantPads {
         let Some(body) = pw.bodies.get(input.object_body) else {
             return out;
         };
-        let per_m = u.per_m();
-        let mp = body.mass_properties();
-        let inv_i = mp.effective_world_inv_inertia;
-        let col = |e: Vector| {
-            let c = inv_i * e;
-            Vector3::new(f64::from(c.x), f64::from(c.y), f64::from(c.z)) * per_m * per_m
-        };
-        let w = body.angvel();
-        let obj = Body {
-            inv_mass_per_kg: f64::from(mp.effective_inv_mass.x),
-            inv_inertia: Matrix3::from_columns(&[col(Vector::X), col(Vector::Y), col(Vector::Z)]),
-            linvel_m_s: Vector3::from(u.mm(body.linvel())) / 1000.0,
-            angvel_rad_s: Vector3::new(f64::from(w.x), f64::from(w.y), f64::from(w.z)),
-        };
+        let obj = object_body(body, u);
         let com_m = Vector3::from(u.mm(body.center_of_mass())) / 1000.0;
         let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
         let dynamic = body.is_dynamic() && obj.inv_mass_per_kg > 0.0;
@@ -242,8 +231,10 @@ impl CompliantPads {
                 ) else {
                     break;
                 };
+                let end =
+                    |i: usize, a: &Active| st.forces_n.get(i).copied().unwrap_or(a.loaded.force_n);
                 let changed = pass + 1 < FRICTION_PASSES
-                    && slide_outside_the_cone(&mut self.active, &st.forces_n, input.mu);
+                    && slide_outside_the_cone(&mut self.active, end, input.mu);
                 result = Some(st);
                 if !changed {
                     break;
@@ -289,43 +280,11 @@ impl CompliantPads {
     }
 }
 
-/// The samples whose stick force at the step's end would leave the friction cone slide on its
-/// bound; `true` if any changed.
-fn slide_outside_the_cone(active: &mut [Active], forces_n: &[Vector3<f64>], mu: f64) -> bool {
-    let mut changed = false;
-    for (a, f1) in active.iter_mut().zip(forces_n) {
-        if a.loaded.tangent_stiffness_n_per_m == 0.0 {
-            continue;
-        }
-        let n = a.loaded.normal;
-        let fn1 = n.dot(f1).max(0.0);
-        let ft1 = f1 - n * n.dot(f1);
-        if ft1.norm() > mu * fn1 * (1.0 + 1e-9) {
-            let fn0 = n.dot(&a.loaded.force_n);
-            a.loaded.force_n = n * fn0 + ft1 / ft1.norm() * a.limit_n;
-            a.loaded.tangent_stiffness_n_per_m = 0.0;
-            a.loaded.tangent_damping_n_s_per_m = 0.0;
-            changed = true;
-        }
-    }
-    changed
-}
-
 #[cfg(test)]
 mod tests {
     use super::super::implicit;
     use super::*;
     use nalgebra::Vector6;
-
-    fn body(mass_kg: f64, v: [f64; 3], w: [f64; 3]) -> Body {
-        let i = 0.4 * mass_kg * 0.02 * 0.02;
-        Body {
-            inv_mass_per_kg: 1.0 / mass_kg,
-            inv_inertia: Matrix3::identity() / i,
-            linvel_m_s: Vector3::from(v),
-            angvel_rad_s: Vector3::from(w),
-        }
-    }
 
     /// A finger that does not move: an enormous impedance, no free momentum.
     fn fixed_finger() -> Finger {
@@ -354,7 +313,7 @@ mod tests {
     /// pad: the same object twist and the same end forces.
     #[test]
     fn on_fixed_fingers_it_is_the_six_dof_step() {
-        let b = body(0.06, [0.01, -0.02, 0.005], [0.3, -0.1, 0.2]);
+        let b = implicit::tests::ball(0.06, [0.01, -0.02, 0.005], [0.3, -0.1, 0.2]);
         let com = Vector3::new(0.033, 0.0, 0.11);
         let samples = [
             sample(

@@ -194,10 +194,11 @@ pub(crate) fn step(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
-    fn ball(mass_kg: f64, v: [f64; 3], w: [f64; 3]) -> Body {
+    /// A solid ball of 20 mm radius.
+    pub(in crate::sim::pads) fn ball(mass_kg: f64, v: [f64; 3], w: [f64; 3]) -> Body {
         // A solid 20 mm ball: I = 2/5 m r^2.
         let i = 0.4 * mass_kg * 0.02 * 0.02;
         Body {
