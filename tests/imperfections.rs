@@ -5,7 +5,8 @@
 //! deterministically, and the real-hand backend says it ignores them.
 
 use sdh2_testbed::tactile::{
-    CELLS_PER_FRAME, CELLS_X, ImperfectSensor, ImperfectionOptions, MatrixLayout, TactileFrame,
+    CELLS_PER_FRAME, CELLS_X, ImperfectSensor, ImperfectionOptions, Matrix, MatrixLayout,
+    TactileFrame,
 };
 
 mod support;
@@ -64,7 +65,7 @@ fn a_pad_gain_is_one_number_per_matrix_and_scales_with_sigma() {
                 .iter()
                 .all(|&v| v == g),
             "matrix {}",
-            m.index
+            m.matrix
         );
         // exp(2 sigma z) = exp(sigma z)^2: the same draw z at both sigmas.
         let h = b.gains()[m.offset];
@@ -114,7 +115,7 @@ fn crosstalk_of_one_loaded_cell_reaches_its_four_neighbours_only() {
         crosstalk_fraction: 0.05,
         ..Default::default()
     });
-    let m = MatrixLayout::of(1).unwrap();
+    let m = Matrix::F1Distal.layout();
     let mut counts = vec![0.0; CELLS_PER_FRAME];
     counts[cell(&m, 6, 2)] = 1000.0;
     s.transduce(&mut counts);
@@ -133,7 +134,7 @@ fn crosstalk_of_one_loaded_cell_reaches_its_four_neighbours_only() {
     }
     // At the pad's side edge a cell has 3 neighbours, and nothing leaks into the next matrix.
     let mut counts = vec![0.0; CELLS_PER_FRAME];
-    let p = MatrixLayout::of(0).unwrap();
+    let p = Matrix::F1Proximal.layout();
     counts[cell(&p, p.cells_y - 1, 0)] = 400.0;
     s.transduce(&mut counts);
     let total: f64 = counts.iter().sum();
@@ -149,7 +150,7 @@ fn a_held_step_load_creeps_up_with_the_first_order_closed_form_and_lags_down() {
         creep_time_constant_s: tau,
         ..Default::default()
     });
-    let m = MatrixLayout::of(3).unwrap();
+    let m = Matrix::ThumbDistal.layout();
     let i = cell(&m, 4, 3);
     let load = 500.0;
     let held_frames = 120; // 4 s = 2 tau
@@ -339,15 +340,15 @@ fn the_strongest_imperfection_is_named_per_pad() {
         calibration_error_fraction: 0.5,
         ..Default::default()
     });
-    let m = MatrixLayout::of(1).unwrap();
+    let m = Matrix::F1Distal.layout();
     let mut counts = vec![0.0; CELLS_PER_FRAME];
     counts[cell(&m, 6, 2)] = 1000.0;
     s.transduce(&mut counts);
-    let (kind, amount) = s.strongest(1).unwrap();
+    let (kind, amount) = s.strongest(Matrix::F1Distal).unwrap();
     assert_eq!(format!("{kind:?}"), "Calibration");
     // (1000 + 4 x 10) x (1 - 1 / 1.5).
     assert!((amount - 1040.0 / 3.0).abs() < 1e-9, "{amount}");
-    assert_eq!(s.strongest(0), None);
+    assert_eq!(s.strongest(Matrix::F1Proximal), None);
 }
 
 #[test]

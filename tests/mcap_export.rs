@@ -10,7 +10,7 @@ use sdh2_testbed::hand::JointVector;
 use sdh2_testbed::record::mcap::{PASCAL_PER_COUNT, PRESSURE_SENSOR_NAMES, ROS_JOINTS, TOPICS};
 use sdh2_testbed::runner::{RunObserver, TickInfo, run};
 use sdh2_testbed::scenario::Scenario;
-use sdh2_testbed::tactile::{MatrixLayout, TactileFrame};
+use sdh2_testbed::tactile::{Matrix, TactileFrame};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 use support::cli::{root, sdh2, text};
@@ -118,7 +118,7 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     let tactile = array(&got["tactile"]);
     assert_eq!(tactile.len(), 6);
     for (i, (m, dsa)) in tactile.iter().zip([2usize, 3, 4, 5, 0, 1]).enumerate() {
-        let layout = MatrixLayout::of(dsa).unwrap();
+        let layout = Matrix::from_index(dsa).expect("DSA numbers 0..6").layout();
         assert_eq!(m["matrix_id"], i);
         assert_eq!(m["cells_x"], 6);
         assert_eq!(m["cells_y"], if dsa % 2 == 0 { 14 } else { 13 });
@@ -134,7 +134,9 @@ fn an_exported_run_decodes_with_ros2_tools_and_matches_the_run() {
     let pressure = array(&got["pressure"]);
     for (m, p) in pressure.iter().enumerate() {
         assert_eq!(p["sensor_name"], PRESSURE_SENSOR_NAMES[m]);
-        let layout = MatrixLayout::of(m).unwrap();
+        let layout = Matrix::from_index(m)
+            .expect("six pressure entries")
+            .layout();
         let pa = f64s(&p["pressure"]);
         let want: Vec<f64> = frame
             .matrix(&layout)

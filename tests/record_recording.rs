@@ -10,7 +10,7 @@ use sdh2_testbed::kinematics;
 use sdh2_testbed::model::{HandModel, VENDOR_VISUALS};
 use sdh2_testbed::record::{ObjectVisual, Recorder, RerunSink, SceneSetup, TickSample};
 use sdh2_testbed::tactile::{
-    CELLS_PER_FRAME, CELLS_X, ContactExtraction, MatrixLayout, TactileFrame, extract_contact,
+    CELLS_PER_FRAME, CELLS_X, ContactExtraction, Matrix, TactileFrame, extract_contact,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,7 +23,7 @@ fn urdf_path() -> PathBuf {
 fn frame(t: u32) -> TactileFrame {
     let mut cells = [0u16; CELLS_PER_FRAME];
     for finger in Finger::BOTH {
-        let layout = MatrixLayout::of(finger.matrix(PadPart::Distal)).unwrap();
+        let layout = Matrix::of(finger, PadPart::Distal).layout();
         let row0 = 6 + (t as usize % 3);
         for (row, col, v) in [(0, 0, 900), (0, 1, 1500), (1, 0, 1200), (1, 1, 4095)] {
             cells[layout.offset + (row0 + row) * CELLS_X + 2 + col] = v;
@@ -55,11 +55,11 @@ fn record(path: &Path) {
     for t in 0..6u32 {
         let frame = frame(t / 2);
         let pads = Finger::BOTH.map(|f| {
-            let layout = MatrixLayout::of(f.matrix(PadPart::Distal)).unwrap();
+            let layout = Matrix::of(f, PadPart::Distal).layout();
             extract_contact(&frame, &layout, &extraction)
         });
         let solver = [GroundTruthContact {
-            matrix: 1,
+            matrix: Matrix::F1Distal,
             point_mm: [3.0, 0.0, 110.0],
             normal: [1.0, 0.0, 0.0],
             force_n: 2.5 + f64::from(t),

@@ -5,8 +5,9 @@
 //! Run with `cargo test --release --test sim_actuators`.
 
 use sdh2_testbed::backend::{GroundTruth, HandBackend};
-use sdh2_testbed::hand::{Axis, JointVector};
+use sdh2_testbed::hand::{Axis, Finger, JointVector};
 use sdh2_testbed::sim::{MotorOptions, PadOptions, SimConfig, SimHand};
+use sdh2_testbed::tactile::Matrix;
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
@@ -85,7 +86,7 @@ fn servos_reach_free_space_targets_within_0_2_deg_and_settle_within_0_3_s() {
 fn f1_proximal_torque_nm(hand: &SimHand) -> f64 {
     hand.ground_truth_contacts()
         .iter()
-        .filter(|c| c.matrix <= 1)
+        .filter(|c| c.matrix.finger() == Some(Finger::F1))
         .map(|c| {
             // The object pushes the pad against the contact normal (pad -> object).
             let f = c.normal.map(|n| -n * c.force_n);
@@ -99,7 +100,7 @@ fn f1_proximal_torque_nm(hand: &SimHand) -> f64 {
 fn f1_force_n(hand: &SimHand) -> f64 {
     hand.ground_truth_contacts()
         .iter()
-        .filter(|c| c.matrix <= 1)
+        .filter(|c| c.matrix.finger() == Some(Finger::F1))
         .map(|c| c.force_n)
         .sum()
 }
@@ -138,7 +139,7 @@ fn a_blocked_finger_pushes_with_its_current_limited_torque_and_no_more() {
     }
 }
 
-fn pad_force(hand: &SimHand, matrix: usize) -> f64 {
+fn pad_force(hand: &SimHand, matrix: Matrix) -> f64 {
     hand.ground_truth_contacts()
         .iter()
         .filter(|c| c.matrix == matrix)
@@ -162,7 +163,10 @@ fn fingertip_pad_force_follows_the_elastic_foundation() {
     let mut touch = OPEN_DEG;
     {
         let mut hand = ok(SimHand::new(&c));
-        for (a, m) in [(Axis::F1Proximal, 1), (Axis::F2Proximal, 5)] {
+        for (a, m) in [
+            (Axis::F1Proximal, Matrix::F1Distal),
+            (Axis::F2Proximal, Matrix::F2Distal),
+        ] {
             for _ in 0..400 {
                 if pad_force(&hand, m) > 0.05 {
                     break;
@@ -182,15 +186,15 @@ fn fingertip_pad_force_follows_the_elastic_foundation() {
         ok(hand.command_targets(&JointVector::from_deg(q)));
         ok(hand.advance(1.5));
         let compression = hand.pad_compression_mm();
-        for matrix in [1, 5] {
+        for matrix in [Matrix::F1Distal, Matrix::F2Distal] {
             let force = pad_force(&hand, matrix);
             if force > 0.2 {
-                seen.push((matrix, compression[matrix], force));
+                seen.push((matrix, compression[matrix.index()], force));
             }
         }
     }
     assert!(seen.len() >= 4, "too few loaded pads: {seen:?}");
-    for m in [1, 5] {
+    for m in [Matrix::F1Distal, Matrix::F2Distal] {
         let mine: Vec<_> = seen.iter().filter(|s| s.0 == m).collect();
         // From the lightest to the heaviest press. Measured 1.47 (f1) and 1.57 (f2): 1.5
         // exactly for a continuous layer; the samples a cell apart and the arc move it. A

@@ -18,7 +18,7 @@ use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::scenario::Scenario;
 use sdh2_testbed::sim::{ObjectShape, PhysicsOptions, SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, Matrix, extract_contact};
 use std::path::Path;
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
@@ -72,7 +72,7 @@ fn hold(set: Setting) -> (f64, f64, f64) {
             .sqrt();
         slip = slip.max(d);
     }
-    let layout = MatrixLayout::of(1).unwrap_or_else(|| panic!("matrix 1"));
+    let layout = Matrix::F1Distal.layout();
     let f = extract_contact(&ok(hand.read_tactile()), &layout, &extraction(&c));
     (slip, f.force_n, f.cgx_mm)
 }
@@ -118,7 +118,7 @@ fn barycentre_error(set: Setting, q_deg: [f64; 2], cgx: f64) -> f64 {
         })
         .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
         .0;
-    let layout = MatrixLayout::of(1).unwrap_or_else(|| panic!("matrix 1"));
+    let layout = Matrix::F1Distal.layout();
     extract_contact(&ok(hand.read_tactile()), &layout, &extraction(&c)).cgx_mm - truth
 }
 

@@ -11,7 +11,7 @@ use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::{Finger, JointVector};
 use sdh2_testbed::kinematics::fk;
 use sdh2_testbed::sim::{ObjectShape, SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, Matrix, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
@@ -75,7 +75,7 @@ fn trace() -> Vec<(f64, f64)> {
         newtons_per_count: c.tactile.newtons_per_count,
         min_cells: 1,
     };
-    let m = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
+    let m = Matrix::F1Distal.layout();
     let mut hand = ok(SimHand::new(&c));
     let mut press = q;
     // 0.5 deg past the touch: the stiff servos squeeze the pad by about 1 mm (with the soft

@@ -10,6 +10,7 @@ use sdh2_testbed::cli::backends::open_backend;
 use sdh2_testbed::controller::StepRecord;
 use sdh2_testbed::runner::{RunObserver, TickInfo, run};
 use sdh2_testbed::scenario::Scenario;
+use sdh2_testbed::tactile::Matrix;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -34,7 +35,7 @@ impl RunObserver for Watch {
             let axis_y = 1.0 - 2.0 * (x * x + z * z);
             self.tilt_deg = axis_y.clamp(-1.0, 1.0).acos().to_degrees();
         }
-        self.solver_n = [1, 5].map(|m| {
+        self.solver_n = [Matrix::F1Distal, Matrix::F2Distal].map(|m| {
             t.ground_truth
                 .iter()
                 .filter(|c| c.matrix == m)

@@ -8,14 +8,10 @@ use sdh2_testbed::hand::{Finger, JointLimits, JointVector};
 use sdh2_testbed::kinematics::{CGX_MAX_MM, Vec2, fk};
 use sdh2_testbed::model::{HandModel, axis_joint_name};
 use sdh2_testbed::sim::{ObjectShape, SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, TEXEL_MM, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, Matrix, TEXEL_MM, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn layout(m: usize) -> MatrixLayout {
-    MatrixLayout::of(m).unwrap_or_else(|| panic!("matrix {m}"))
 }
 
 fn extraction(c: &SimConfig) -> ContactExtraction {
@@ -87,7 +83,7 @@ fn physics_model_pad_points_match_the_paper_kinematics() {
             let (prox, dist) = joints.finger(finger);
             for cgx in [0.0, 8.0, 16.0, 30.0, 44.0] {
                 let want = ok(fk(finger, prox, dist, cgx)).point;
-                let m = finger.matrix(sdh2_testbed::hand::PadPart::Distal);
+                let m = Matrix::of(finger, sdh2_testbed::hand::PadPart::Distal);
                 let got = hand
                     .pad_point_world_mm(m, cgx, 0.0)
                     .unwrap_or_else(|| panic!("pad point"));
@@ -151,11 +147,11 @@ fn press_fixture(
     let (p1, d1) = q.finger(Finger::F1);
     let truth = closest_cgx(Finger::F1, p1, d1, centre);
     let frame = ok(hand.read_tactile());
-    let read = extract_contact(&frame, &layout(1), &extraction(&c));
+    let read = extract_contact(&frame, &Matrix::F1Distal.layout(), &extraction(&c));
     let solver_n: f64 = hand
         .solver_contacts()
         .iter()
-        .filter(|s| s.matrix == 1)
+        .filter(|s| s.matrix == Matrix::F1Distal)
         .map(|s| s.force_n)
         .sum();
     eprintln!(
@@ -281,7 +277,11 @@ fn hold_and_release(c: &SimConfig) -> (f64, f64) {
         }
     }
     eprintln!("hold: slip after 1..5 s: {trace:?} mm");
-    let f = extract_contact(&ok(hand.read_tactile()), &layout(1), &extraction(c));
+    let f = extract_contact(
+        &ok(hand.read_tactile()),
+        &Matrix::F1Distal.layout(),
+        &extraction(c),
+    );
     assert!(
         f.in_contact && f.force_n > 0.5,
         "f1's fingertip must feel the object: {f:?}"
@@ -394,8 +394,8 @@ fn sensed_grasp_contact_through_fk_lies_on_the_object() {
     let q = ok(hand.read_joints()).planar();
     let frame = ok(hand.read_tactile());
     for finger in Finger::BOTH {
-        let m = finger.matrix(sdh2_testbed::hand::PadPart::Distal);
-        let read = extract_contact(&frame, &layout(m), &extraction(&c));
+        let m = Matrix::of(finger, sdh2_testbed::hand::PadPart::Distal);
+        let read = extract_contact(&frame, &m.layout(), &extraction(&c));
         assert!(read.in_contact, "{finger}");
         let (prox, dist) = q.finger(finger);
         let predicted = ok(fk(finger, prox, dist, read.cgx_mm)).point;
@@ -408,7 +408,7 @@ fn sensed_grasp_contact_through_fk_lies_on_the_object() {
         let err = (Vec2::new(p[0], p[2]) - predicted).norm();
         // The sensed contact mapped through FK (onto the pad's rest surface) lies on the exact
         // cylinder (radius 15 mm), up to how far the object indents the layer there.
-        let sink = hand.pad_compression_mm()[m];
+        let sink = hand.pad_compression_mm()[m.index()];
         let o = hand.object_pose();
         let [qx, qy, qz, qw] = o.orientation_xyzw;
         let rot =

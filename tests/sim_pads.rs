@@ -6,7 +6,7 @@
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::{Axis, JointVector};
 use sdh2_testbed::sim::{SimConfig, SimHand};
-use sdh2_testbed::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use sdh2_testbed::tactile::{ContactExtraction, Matrix, extract_contact};
 
 fn ok<T, E: std::fmt::Display>(r: Result<T, E>) -> T {
     r.unwrap_or_else(|e| panic!("{e}"))
@@ -50,10 +50,10 @@ fn the_image_reads_the_force_the_compliant_pads_apply_to_1_percent() {
         // A frame is published at 30 Hz from the step's forces; step to one.
         let frame = ok(hand.read_tactile());
         let forces = hand.compliant_pad_forces_n();
-        for m in [1, 5] {
-            let layout = MatrixLayout::of(m).unwrap_or_else(|| unreachable!());
+        for m in [Matrix::F1Distal, Matrix::F2Distal] {
+            let layout = m.layout();
             let read = extract_contact(&frame, &layout, &extraction).force_n;
-            let (sensed, unsensed) = forces[m];
+            let (sensed, unsensed) = forces[m.index()];
             eprintln!(
                 "squeeze {squeeze_deg}: matrix {m}: sensed {sensed:.4} N, unsensed {unsensed:.4} N, read {read:.4} N"
             );

@@ -6,7 +6,7 @@ mod safety;
 pub use safety::{SafeHand, SafetyError, SafetyLimits};
 
 use crate::hand::{JointLimits, JointVector};
-use crate::tactile::{Imperfection, TactileFrame};
+use crate::tactile::{Imperfection, Matrix, TactileFrame};
 use thiserror::Error;
 
 /// Which backend drives the hand.
@@ -81,8 +81,8 @@ pub struct ObjectState {
 /// A contact the physics engine reports (simulator only; for plots, never for control).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GroundTruthContact {
-    /// Tactile matrix of the pad (2 * sdh_finger + part).
-    pub matrix: usize,
+    /// Tactile matrix of the pad.
+    pub matrix: Matrix,
     /// Contact point, paper world frame, mm.
     pub point_mm: [f64; 3],
     /// Unit normal from the pad toward the object, paper world frame.
@@ -159,7 +159,7 @@ pub trait GroundTruth {
     /// The simulated sensor imperfection that changed tactile matrix `matrix` the most in the
     /// last frame the sensor made, with the summed absolute change in counts (simulator only; for
     /// explaining failures, never for control).
-    fn strongest_imperfection(&self, _matrix: usize) -> Option<(Imperfection, f64)> {
+    fn strongest_imperfection(&self, _matrix: Matrix) -> Option<(Imperfection, f64)> {
         None
     }
 }
@@ -222,7 +222,7 @@ mod tests {
         assert_eq!(without.object_state(), None);
         // The defaults are a real hand's answers.
         assert!(with.ground_truth_contacts().is_empty());
-        assert_eq!(with.strongest_imperfection(0), None);
+        assert_eq!(with.strongest_imperfection(Matrix::F1Proximal), None);
         assert!(matches!(
             with.disturb(Disturbance::Impulse {
                 impulse_ns: [0.0; 3]

@@ -2,7 +2,7 @@
 
 use super::{BackendError, Disturbance, GroundTruth, GroundTruthContact, HandBackend, ObjectState};
 use crate::hand::{Axis, JointLimits, JointVector};
-use crate::tactile::{Imperfection, TactileFrame};
+use crate::tactile::{Imperfection, Matrix, TactileFrame};
 use thiserror::Error;
 
 /// The envelope every command must stay in.
@@ -148,7 +148,7 @@ impl<B: HandBackend> GroundTruth for SafeHand<B> {
     fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
         self.inner.ground_truth_contacts()
     }
-    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+    fn strongest_imperfection(&self, matrix: Matrix) -> Option<(Imperfection, f64)> {
         self.inner.strongest_imperfection(matrix)
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::backend::{BackendError, GroundTruth, HandBackend};
 use crate::hand::{Axis, Finger, JointLimits, JointVector, PadPart};
-use crate::tactile::{MatrixLayout, TactileFrame};
+use crate::tactile::{Matrix, TactileFrame};
 
 /// Time constant of the joint lag, s.
 const LAG_S: f64 = 0.02;
@@ -57,9 +57,7 @@ impl HandBackend for KinematicHand {
         };
         for finger in Finger::BOTH {
             let closing = self.q.get(finger.axes().0).to_degrees() - TOUCH_DEG;
-            let Some(m) = MatrixLayout::of(finger.matrix(PadPart::Distal)) else {
-                continue;
-            };
+            let m = Matrix::of(finger, PadPart::Distal).layout();
             if closing > 0.0 {
                 let v = (closing * 100.0).min(4095.0) as u16;
                 for row in 6..9 {

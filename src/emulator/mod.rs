@@ -32,7 +32,7 @@ use crate::hand::JointVector;
 use crate::hand::{Finger, PadPart};
 use crate::record::TickSample;
 use crate::record::mcap::McapRecorder;
-use crate::tactile::{ContactExtraction, MatrixLayout, extract_contact};
+use crate::tactile::{ContactExtraction, Matrix, extract_contact};
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -325,9 +325,12 @@ fn record_served(
     })?;
     *last_slot = Some(slot(s.time_s));
     let extraction = ContactExtraction::default();
-    let pads = Finger::BOTH.map(|f| match MatrixLayout::of(f.matrix(PadPart::Distal)) {
-        Some(layout) => extract_contact(&s.frame, &layout, &extraction),
-        None => unreachable!("fingertip matrices 1 and 5 exist"),
+    let pads = Finger::BOTH.map(|f| {
+        extract_contact(
+            &s.frame,
+            &Matrix::of(f, PadPart::Distal).layout(),
+            &extraction,
+        )
     });
     m.log_tick(&TickSample {
         sim_time_s: s.time_s,

@@ -4,7 +4,7 @@
 use crate::hw::dsa::frame::{encode_frame_raw, encode_frame_rle};
 use crate::hw::dsa::info::{ControllerInfo, MatrixInfo, SensorInfo};
 use crate::hw::dsa::packet::{self, Acquisition, DsaPacket, ids};
-use crate::tactile::{MATRIX_COUNT, MatrixLayout, TEXEL_MM, TactileFrame};
+use crate::tactile::{MATRIX_COUNT, Matrix, MatrixLayout, TEXEL_MM, TactileFrame};
 
 /// The VT100 "test presence" query the controller sends while booting.
 pub const PRESENCE_QUERY: [u8; 4] = [0x1b, 0x5b, 0x35, 0x6e];
@@ -55,7 +55,7 @@ pub fn matrix_info(m: &MatrixLayout) -> MatrixInfo {
         texel_height_mm: TEXEL_MM as f32,
         cells_x: 6,
         cells_y: m.cells_y as u16,
-        uid: [0, 0, 0, 0, 0, m.index as u8],
+        uid: [0, 0, 0, 0, 0, m.matrix.index() as u8],
         reserved: [0; 2],
         hw_revision: 1,
         matrix_center_xyz: [0.0; 3],
@@ -116,7 +116,8 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
             let m = p
                 .payload
                 .first()
-                .and_then(|&i| MatrixLayout::of(usize::from(i)));
+                .and_then(|&i| Matrix::from_index(usize::from(i)))
+                .map(Matrix::layout);
             match m {
                 Some(m) => Some(packet::encode_packet(p.id, &matrix_info(&m).encode())),
                 None => Some(packet::encode_packet(
@@ -133,7 +134,8 @@ pub fn handle_packet(p: &DsaPacket, mode: &mut DsaMode, ack_error: u16) -> Optio
             let m = p
                 .payload
                 .get(1)
-                .and_then(|&i| MatrixLayout::of(usize::from(i)));
+                .and_then(|&i| Matrix::from_index(usize::from(i)))
+                .map(Matrix::layout);
             let mut out = packet::encode_ack(if m.is_some() { ack_error } else { 26 });
             if let Some(m) = m {
                 out.extend(static_mask(&m));
@@ -181,7 +183,7 @@ mod tests {
 
     #[test]
     fn distal_mask_has_68_active_cells() {
-        let d = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
+        let d = Matrix::F1Distal.layout();
         let bits: u32 = static_mask(&d).iter().map(|b| b.count_ones()).sum();
         assert_eq!(bits, 68);
         // row 0 = 011110

@@ -5,7 +5,7 @@
 //! 5/6 = SDH finger 2 proximal/distal.
 //!
 //! The paper's finger f1 is SDH finger 0 (theta2 = axis 1, theta3 = axis 2) and f2 is SDH
-//! finger 2 (theta5 = axis 5, theta6 = axis 6). Tactile matrix index = 2 * sdh_finger + part.
+//! finger 2 (theta5 = axis 5, theta6 = axis 6). A pad's tactile matrix is `tactile::Matrix::of`.
 
 use std::fmt;
 
@@ -251,11 +251,6 @@ impl Finger {
         }
     }
 
-    /// Tactile matrix index of one of this finger's pads (2 * sdh_finger + part).
-    pub const fn matrix(self, part: PadPart) -> usize {
-        2 * self.sdh_finger() + part as usize
-    }
-
     /// Name as the paper writes it.
     pub const fn name(self) -> &'static str {
         match self {
@@ -324,14 +319,6 @@ impl JointLimits {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn matrix_indices_follow_the_fact_sheet() {
-        assert_eq!(Finger::F1.matrix(PadPart::Proximal), 0);
-        assert_eq!(Finger::F1.matrix(PadPart::Distal), 1);
-        assert_eq!(Finger::F2.matrix(PadPart::Proximal), 4);
-        assert_eq!(Finger::F2.matrix(PadPart::Distal), 5);
-    }
 
     #[test]
     fn planar_round_trip_keeps_base_and_thumb() {

@@ -4,8 +4,9 @@
 //! Own loader rather than rapier3d-urdf: that one ignores `<mimic>`, creates no motors and
 //! needs urdf-rs 0.9. Fixed joints are kept; the simulator folds them into their parent.
 
-use crate::hand::{Axis, NUM_AXES};
+use crate::hand::{Axis, NUM_AXES, PadPart};
 use crate::mesh::{StlError, parse_stl};
+use crate::tactile::Matrix;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -167,15 +168,14 @@ pub struct LinkModel {
     /// Visual shapes with their colours.
     pub visuals: Vec<Visual>,
     /// Tactile matrix carried by this link, if any.
-    pub matrix: Option<usize>,
+    pub matrix: Option<Matrix>,
 }
 
 impl LinkModel {
     /// Whether this link is a fingertip (distal) with a pad to collide: the one that rides on
-    /// a spring in the simulator (odd matrices are the distal ones, matrix = 2 * finger +
-    /// part).
+    /// a spring in the simulator.
     pub(crate) fn has_fingertip_pad(&self) -> bool {
-        self.matrix.is_some_and(|m| m % 2 == 1) && !self.collisions.is_empty()
+        self.matrix.is_some_and(|m| m.part() == PadPart::Distal) && !self.collisions.is_empty()
     }
 }
 
@@ -228,16 +228,15 @@ pub fn axis_joint_name(axis: Axis) -> String {
     format!("{}_joint", axis.name())
 }
 
-/// Tactile matrix of a link by its name (matrix = 2 * sdh_finger + part; the thumb is SDH
-/// finger 1).
-pub fn link_matrix(name: &str) -> Option<usize> {
+/// Tactile matrix of a link by its name.
+pub fn link_matrix(name: &str) -> Option<Matrix> {
     match name {
-        "f1_proximal_link" => Some(0),
-        "f1_distal_link" => Some(1),
-        "thumb_proximal_link" => Some(2),
-        "thumb_distal_link" => Some(3),
-        "f2_proximal_link" => Some(4),
-        "f2_distal_link" => Some(5),
+        "f1_proximal_link" => Some(Matrix::F1Proximal),
+        "f1_distal_link" => Some(Matrix::F1Distal),
+        "thumb_proximal_link" => Some(Matrix::ThumbProximal),
+        "thumb_distal_link" => Some(Matrix::ThumbDistal),
+        "f2_proximal_link" => Some(Matrix::F2Proximal),
+        "f2_distal_link" => Some(Matrix::F2Distal),
         _ => None,
     }
 }

@@ -155,7 +155,7 @@ pub fn rotation_z_to(axis: [f64; 3]) -> [f32; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tactile::CELLS_PER_FRAME;
+    use crate::tactile::{CELLS_PER_FRAME, Matrix};
 
     #[test]
     fn tactile_image_masks_inactive_cells() {
@@ -163,7 +163,7 @@ mod tests {
             timestamp_ms: 0,
             cells: [MAX_VALUE; CELLS_PER_FRAME],
         };
-        let layout = MatrixLayout::of(1).unwrap();
+        let layout = Matrix::F1Distal.layout();
         let rgba = tactile_rgba(&frame, &layout, MAX_VALUE);
         assert_eq!(rgba.len(), 4 * 6 * 13);
         // Row 0, column 0 is masked; row 0, column 1 is active and saturated (yellow).
@@ -175,7 +175,7 @@ mod tests {
 
     #[test]
     fn display_scale_follows_the_strongest_cell_within_bounds() {
-        let layout = MatrixLayout::of(1).unwrap();
+        let layout = Matrix::F1Distal.layout();
         let mut frame = TactileFrame {
             timestamp_ms: 0,
             cells: [0; CELLS_PER_FRAME],

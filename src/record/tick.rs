@@ -9,7 +9,7 @@ use super::setup::{M_PER_MM, transform_mm};
 use crate::backend::ObjectState;
 use crate::hand::{Axis, Finger, PadPart};
 use crate::kinematics;
-use crate::tactile::{CELLS_X, MAX_VALUE, MatrixLayout};
+use crate::tactile::{CELLS_X, MAX_VALUE, Matrix, MatrixLayout};
 
 /// Slack when comparing tick times, s (ticks a float rounding short of the interval count).
 const TICK_TIME_EPS_S: f64 = 1e-9;
@@ -222,9 +222,9 @@ impl Recorder {
         // Each fingertip pad's raw counts, read once for the scale, the image and the tensor.
         let pads: Vec<(usize, MatrixLayout, Vec<u16>)> = Finger::BOTH
             .iter()
-            .filter_map(|f| {
-                let layout = MatrixLayout::of(f.matrix(PadPart::Distal))?;
-                Some((f.index(), layout, tactile_counts(tick.frame, &layout)))
+            .map(|&f| {
+                let layout = Matrix::of(f, PadPart::Distal).layout();
+                (f.index(), layout, tactile_counts(tick.frame, &layout))
             })
             .collect();
         // Both pads on one scale, so that their images compare.

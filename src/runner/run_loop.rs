@@ -7,7 +7,7 @@ use crate::controller::{Controller, Event, Observation, StepRecord, StopReason};
 use crate::hand::Finger;
 use crate::hand::PadPart;
 use crate::scenario::{Action, Scenario, Trigger};
-use crate::tactile::{ContactExtraction, Imperfection, MatrixLayout, extract_contact};
+use crate::tactile::{ContactExtraction, Imperfection, Matrix, extract_contact};
 use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
@@ -100,10 +100,7 @@ fn drive<B: HandBackend + ?Sized>(
     cancel: &AtomicBool,
 ) -> Result<RunOutcome, RunError> {
     let mut ctl = Controller::new(s.controller.clone())?;
-    let pads = Finger::BOTH.map(|f| MatrixLayout::of(f.matrix(PadPart::Distal)));
-    let [Some(pad1), Some(pad2)] = pads else {
-        unreachable!("fingertip matrices 1 and 5 exist")
-    };
+    let [pad1, pad2] = Finger::BOTH.map(|f| Matrix::of(f, PadPart::Distal).layout());
     let mut fired = vec![false; s.events.len()];
     let mut out = RunOutcome {
         stop: None,
@@ -164,8 +161,9 @@ fn drive<B: HandBackend + ?Sized>(
             match e {
                 Event::StepAccepted(r) => {
                     out.records.push(*r);
-                    out.imperfections
-                        .push([pad1.index, pad2.index].map(|m| backend.strongest_imperfection(m)));
+                    out.imperfections.push(
+                        [pad1.matrix, pad2.matrix].map(|m| backend.strongest_imperfection(m)),
+                    );
                     observer.on_step(r);
                 }
                 Event::Stopped(r) => {

@@ -236,6 +236,7 @@ impl Kinematics {
 mod tests {
     use super::*;
     use crate::hand::Axis;
+    use crate::tactile::Matrix;
 
     fn at_deg(q: [f64; NUM_AXES]) -> [Drive; NUM_AXES] {
         q.map(|d| Drive::at(d.to_radians()))
@@ -271,7 +272,7 @@ mod tests {
         let pose = bent.world_from_link[tip];
         let pad = [PadCollider {
             collider: rapier3d::prelude::ColliderHandle::invalid(),
-            matrix: 1,
+            matrix: Matrix::F1Distal,
             link: tip,
         }];
         let n = pose.rotation * Vector3::x();

@@ -4,13 +4,15 @@
 
 use rapier3d::prelude::*;
 
+use crate::tactile::Matrix;
+
 /// A collider that carries a tactile pad.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PadCollider {
     /// The collider.
     pub collider: ColliderHandle,
-    /// Tactile matrix index.
-    pub matrix: usize,
+    /// Tactile matrix.
+    pub matrix: Matrix,
     /// Model link index.
     pub link: usize,
 }

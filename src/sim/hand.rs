@@ -10,7 +10,7 @@ use crate::backend::{
 };
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
 use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
-use crate::tactile::{Imperfection, MatrixLayout, TactileFrame};
+use crate::tactile::{Imperfection, Matrix, TactileFrame};
 use nalgebra::Point3;
 use rapier3d::prelude::{RigidBodyType, Vector};
 use thiserror::Error;
@@ -80,7 +80,7 @@ pub struct LinkPose<'a> {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverContact {
     /// Tactile matrix of the pad link.
-    pub matrix: usize,
+    pub matrix: Matrix,
     /// Contact point (midpoint of the two surfaces), world, mm.
     pub point_mm: [f64; 3],
     /// Unit normal from the pad toward the object, world.
@@ -252,9 +252,8 @@ impl SimHand {
                 continue;
             }
             let pad = self.world.pads[c.pad];
-            let (Some(layout), Some(pose)) =
-                (MatrixLayout::of(pad.matrix), self.world.pad_pose_mm(c.pad))
-            else {
+            let layout = pad.matrix.layout();
+            let Some(pose) = self.world.pad_pose_mm(c.pad) else {
                 continue;
             };
             let p = pose.inverse_transform_point(&Point3::from(self.world.units.mm(c.point)));
@@ -269,10 +268,8 @@ impl SimHand {
     pub fn finger_forces_n(&self) -> [f64; 2] {
         let mut f = [0.0; 2];
         for c in &self.contacts {
-            match self.world.pads[c.pad].matrix {
-                0 | 1 => f[0] += c.force_n,
-                4 | 5 => f[1] += c.force_n,
-                _ => {}
+            if let Some(finger) = self.world.pads[c.pad].matrix.finger() {
+                f[finger.index()] += c.force_n;
             }
         }
         f
@@ -359,9 +356,8 @@ impl SimHand {
     pub fn pad_compression_mm(&self) -> [f64; 6] {
         let mut c = [0.0; 6];
         for (i, p) in self.world.pads.iter().enumerate() {
-            if let Some(slot) = c.get_mut(p.matrix) {
-                *slot = f64::max(*slot, self.world.pad_compression_mm(i));
-            }
+            let slot = &mut c[p.matrix.index()];
+            *slot = f64::max(*slot, self.world.pad_compression_mm(i));
         }
         c
     }
@@ -372,12 +368,11 @@ impl SimHand {
     pub fn compliant_pad_forces_n(&self) -> [(f64, f64); 6] {
         let mut f = [(0.0, 0.0); 6];
         for p in &self.world.compliant.patches {
-            if let Some(slot) = f.get_mut(self.world.pads[p.pad].matrix) {
-                for (s, force) in p.samples().iter().zip(&p.sample_force_n) {
-                    match s.cell {
-                        Some(_) => slot.0 += force,
-                        None => slot.1 += force,
-                    }
+            let slot = &mut f[self.world.pads[p.pad].matrix.index()];
+            for (s, force) in p.samples().iter().zip(&p.sample_force_n) {
+                match s.cell {
+                    Some(_) => slot.0 += force,
+                    None => slot.1 += force,
                 }
             }
         }
@@ -434,9 +429,10 @@ impl SimHand {
     }
 
     /// World point (mm) of pad coordinates (`cgx`, `cgy`) on matrix `matrix`, through the
-    /// physics model's current link pose; `None` for a bad matrix or a `cgx` off the surface.
-    pub fn pad_point_world_mm(&self, matrix: usize, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> {
-        let layout = MatrixLayout::of(matrix)?;
+    /// physics model's current link pose; `None` for a matrix the hand has no pad for or a
+    /// `cgx` off the surface.
+    pub fn pad_point_world_mm(&self, matrix: Matrix, cgx_mm: f64, cgy_mm: f64) -> Option<[f64; 3]> {
+        let layout = matrix.layout();
         let pad = self.world.pads.iter().position(|p| p.matrix == matrix)?;
         let p = pad_point_link_mm(layout.part, cgx_mm, cgy_mm)?;
         let w = self.world.pad_pose_mm(pad)? * Point3::from(p);
@@ -509,7 +505,7 @@ impl crate::backend::GroundTruth for SimHand {
         Some(self.object_pose())
     }
 
-    fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+    fn strongest_imperfection(&self, matrix: Matrix) -> Option<(Imperfection, f64)> {
         self.patch.strongest_imperfection(matrix)
     }
 

@@ -15,8 +15,8 @@ use super::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
 use crate::hand::PadPart;
 use crate::kinematics::{Vec2, project_onto_surface, surface_point};
 use crate::tactile::{
-    CELLS_PER_FRAME, CELLS_X, ImperfectSensor, Imperfection, MAX_VALUE, MatrixLayout, TEXEL_MM,
-    TactileFrame,
+    CELLS_PER_FRAME, CELLS_X, ImperfectSensor, Imperfection, MAX_VALUE, Matrix, MatrixLayout,
+    TEXEL_MM, TactileFrame,
 };
 
 /// Contacts this far beyond the outer texel edges still count as on the pad (the link hulls
@@ -267,7 +267,7 @@ impl PatchModel {
     }
 
     /// The imperfection that changed matrix `matrix` the most in the last frame made.
-    pub fn strongest_imperfection(&self, matrix: usize) -> Option<(Imperfection, f64)> {
+    pub fn strongest_imperfection(&self, matrix: Matrix) -> Option<(Imperfection, f64)> {
         self.imperfect.as_ref()?.strongest(matrix)
     }
 
@@ -317,7 +317,7 @@ mod tests {
 
     #[test]
     fn an_interior_contact_reads_back_exactly() {
-        let m = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
+        let m = Matrix::F1Distal.layout();
         let mut p = model(PatchKernel::Quadratic);
         let landed = p.deposit(&m, 22.3, 1.1, 2.0);
         assert!((landed - 2.0).abs() < 1e-12);
@@ -337,7 +337,7 @@ mod tests {
 
     #[test]
     fn edge_contacts_keep_their_force_and_off_pad_contacts_are_not_sensed() {
-        let m = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
+        let m = Matrix::F1Distal.layout();
         let mut p = model(PatchKernel::Cubic);
         // A line contact across the pad reduced to its two end points at the pad edges.
         assert_eq!(p.deposit(&m, 10.0, -10.2, 1.0), 1.0);
@@ -361,14 +361,14 @@ mod tests {
         #[test]
         fn kernel_deposits_conserve_force_and_position(
             // Away from the edges and (distal) from the masked corners, for every kernel.
-            m in proptest::sample::select(vec![0usize, 1]),
+            m in proptest::sample::select(vec![Matrix::F1Proximal, Matrix::F1Distal]),
             along in 0.0f64..1.0,
             cgy in -3.0f64..3.0,
             force in 0.05f64..5.0,
             kernel in proptest::sample::select(vec![PatchKernel::Bilinear, PatchKernel::Quadratic, PatchKernel::Cubic]),
         ) {
-            let m = MatrixLayout::of(m).unwrap_or_else(|| unreachable!());
-            let cgx = if m.index == 0 { 8.6 + 30.4 * along } else { 8.6 + 10.0 * along };
+            let m = m.layout();
+            let cgx = if m.matrix == Matrix::F1Proximal { 8.6 + 30.4 * along } else { 8.6 + 10.0 * along };
             let mut p = model(kernel);
             proptest::prop_assert!((p.deposit(&m, cgx, cgy, force) - force).abs() < 1e-12);
             let (mut w, mut x, mut y) = (0.0, 0.0, 0.0);
@@ -387,7 +387,7 @@ mod tests {
 
     #[test]
     fn frames_are_held_between_updates() {
-        let m = MatrixLayout::of(0).unwrap_or_else(|| unreachable!());
+        let m = Matrix::F1Proximal.layout();
         let mut p = model(PatchKernel::Bilinear);
         p.maybe_publish(0.0);
         p.deposit(&m, 20.0, 0.0, 1.0);

@@ -17,6 +17,7 @@
 
 use super::config::MotorOptions;
 use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
+use crate::tactile::Matrix;
 use rapier3d::prelude::*;
 
 /// Pad profile in the distal link's x-z plane (m), pinch.xml's 20 vertices per side: back
@@ -320,7 +321,7 @@ impl Pinch {
             );
             pads.push(PadCollider {
                 collider,
-                matrix: 4 * finger + 1,
+                matrix: [Matrix::F1Distal, Matrix::F2Distal][finger],
                 link: finger,
             });
         }

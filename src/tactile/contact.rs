@@ -90,9 +90,10 @@ pub fn extract_contact(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tactile::Matrix;
 
     fn distal() -> MatrixLayout {
-        MatrixLayout::of(1).unwrap_or_else(|| unreachable!())
+        Matrix::F1Distal.layout()
     }
 
     #[test]

@@ -81,6 +81,7 @@ impl TactileFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tactile::Matrix;
 
     #[test]
     fn rejects_wrong_length_and_13_bit_values() {
@@ -102,7 +103,7 @@ mod tests {
     #[test]
     fn texel_addresses_row_major_inside_each_matrix() {
         let mut f = TactileFrame::default();
-        let m = MatrixLayout::of(5).unwrap_or_else(|| unreachable!());
+        let m = Matrix::F2Distal.layout();
         f.matrix_mut(&m)[2 * CELLS_X + 3] = 99;
         assert_eq!(f.texel(&m, 2, 3), Some(99));
         assert_eq!(f.cells[m.offset + 15], 99);

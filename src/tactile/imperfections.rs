@@ -42,6 +42,7 @@
 
 use super::frame::TactileFrame;
 use super::layout::{CELLS_PER_FRAME, CELLS_X, MATRIX_COUNT, MAX_VALUE, MatrixLayout};
+use super::matrix::Matrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -485,8 +486,8 @@ impl ImperfectSensor {
 
     /// The imperfection that changed matrix `matrix` the most in the last frame (summed
     /// absolute change, counts), with that change; `None` if none changed it.
-    pub fn strongest(&self, matrix: usize) -> Option<(Imperfection, f64)> {
-        let s = self.strength.get(matrix)?;
+    pub fn strongest(&self, matrix: Matrix) -> Option<(Imperfection, f64)> {
+        let s = &self.strength[matrix.index()];
         let (k, v) = s
             .iter()
             .enumerate()

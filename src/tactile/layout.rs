@@ -1,8 +1,8 @@
 //! The SDH2 tactile matrix layout (fact sheet 3.5): six matrices, 486 cells per frame.
 //!
-//! Matrix index = 2 * sdh_finger + part (part 0 proximal, 1 distal). Proximal pads are
-//! 6 x 14 cells, distal pads 6 x 13 with the factory mask (rows 0-4 only columns 1-4 active),
-//! texel pitch 3.4 mm, 12-bit values. Row 0 lies at the tip end of each pad; cell index inside
+//! Each matrix is a [`Matrix`]; the DSACON32m numbers them 2 * sdh_finger + part (part 0
+//! proximal, 1 distal). Proximal pads are 6 x 14 cells, distal pads 6 x 13 with the factory
+//! mask (rows 0-4 only columns 1-4 active), texel pitch 3.4 mm, 12-bit values. Row 0 lies at the tip end of each pad; cell index inside
 //! a matrix is `row * 6 + col`.
 //!
 //! Pad coordinates used throughout the crate: `cgx` runs along the pad from its palm-side
@@ -11,6 +11,7 @@
 //! column 5. Row r's centre lies at `cgx = (cells_y - r - 0.5) * 3.4` and column c's centre at
 //! `cgy = (c + 0.5) * 3.4 - 10.2`.
 
+use super::matrix::Matrix;
 use crate::hand::PadPart;
 
 /// Number of matrices in an SDH2 frame.
@@ -31,8 +32,8 @@ pub const CELLS_PER_FRAME: usize = 3 * CELLS_X * (PROXIMAL_CELLS_Y + DISTAL_CELL
 /// Geometry of one matrix inside a frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct MatrixLayout {
-    /// Matrix index 0..6.
-    pub index: usize,
+    /// Which matrix.
+    pub matrix: Matrix,
     /// Proximal or distal pad.
     pub part: PadPart,
     /// Rows (along the pad).
@@ -42,41 +43,29 @@ pub struct MatrixLayout {
 }
 
 impl MatrixLayout {
-    /// Layout of matrix `index` (0..6). Returns `None` for an index out of range.
-    pub const fn of(index: usize) -> Option<MatrixLayout> {
-        if index >= MATRIX_COUNT {
-            return None;
-        }
-        let finger = index / 2;
-        let part = if index.is_multiple_of(2) {
-            PadPart::Proximal
-        } else {
-            PadPart::Distal
-        };
+    /// Layout of `matrix` ([`Matrix::layout`] is the public way to it).
+    pub(super) const fn of(matrix: Matrix) -> MatrixLayout {
+        let part = matrix.part();
         let cells_y = match part {
             PadPart::Proximal => PROXIMAL_CELLS_Y,
             PadPart::Distal => DISTAL_CELLS_Y,
         };
-        let offset = finger * CELLS_X * (PROXIMAL_CELLS_Y + DISTAL_CELLS_Y)
-            + if !index.is_multiple_of(2) {
-                CELLS_X * PROXIMAL_CELLS_Y
-            } else {
-                0
+        let offset = matrix.sdh_finger() * CELLS_X * (PROXIMAL_CELLS_Y + DISTAL_CELLS_Y)
+            + match part {
+                PadPart::Proximal => 0,
+                PadPart::Distal => CELLS_X * PROXIMAL_CELLS_Y,
             };
-        Some(MatrixLayout {
-            index,
+        MatrixLayout {
+            matrix,
             part,
             cells_y,
             offset,
-        })
+        }
     }
 
     /// All six matrices in frame order.
     pub fn all() -> [MatrixLayout; MATRIX_COUNT] {
-        std::array::from_fn(|i| match MatrixLayout::of(i) {
-            Some(m) => m,
-            None => unreachable!("index below MATRIX_COUNT"),
-        })
+        Matrix::ALL.map(Matrix::layout)
     }
 
     /// Cells in this matrix.
@@ -133,7 +122,7 @@ mod tests {
         assert_eq!(CELLS_PER_FRAME, 486);
         let active: usize = MatrixLayout::all().iter().map(|m| m.active_cells()).sum();
         assert_eq!(active, 456);
-        assert_eq!(MatrixLayout::of(1).map(|m| m.active_cells()), Some(68));
+        assert_eq!(Matrix::F1Distal.layout().active_cells(), 68);
     }
 
     #[test]
@@ -145,12 +134,11 @@ mod tests {
             next += m.cells();
         }
         assert_eq!(next, CELLS_PER_FRAME);
-        assert!(MatrixLayout::of(6).is_none());
     }
 
     #[test]
     fn row_zero_is_at_the_tip_end() {
-        let d = MatrixLayout::of(1).unwrap_or_else(|| unreachable!());
+        let d = Matrix::F1Distal.layout();
         assert!((d.row_cgx_mm(12.0) - 1.7).abs() < 1e-12);
         assert!((d.row_cgx_mm(0.0) - 42.5).abs() < 1e-12);
         assert!((d.cgx_row(d.row_cgx_mm(3.25)) - 3.25).abs() < 1e-12);

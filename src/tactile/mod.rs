@@ -4,6 +4,7 @@ mod contact;
 mod frame;
 mod imperfections;
 mod layout;
+mod matrix;
 
 pub use contact::{ContactExtraction, PadContact, extract_contact};
 pub use frame::{TactileFrame, TactileFrameError};
@@ -12,3 +13,4 @@ pub use layout::{
     CELLS_PER_FRAME, CELLS_X, DISTAL_CELLS_Y, MATRIX_COUNT, MAX_VALUE, MatrixLayout,
     PROXIMAL_CELLS_Y, TEXEL_MM,
 };
+pub use matrix::Matrix;

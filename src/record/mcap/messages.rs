@@ -3,7 +3,7 @@
 use super::cdr::CdrWriter;
 use crate::controller::StepRecord;
 use crate::hand::{Axis, JointVector, NUM_AXES};
-use crate::tactile::{CELLS_X, MATRIX_COUNT, MatrixLayout, PadContact, TactileFrame};
+use crate::tactile::{CELLS_X, MATRIX_COUNT, Matrix, PadContact, TactileFrame};
 use nalgebra::Isometry3;
 
 /// The schunk_sdh node's joint names, in the order it publishes them, with the SDH axis each
@@ -19,11 +19,19 @@ pub const ROS_JOINTS: [(&str, Axis); NUM_AXES] = [
     ("sdh_finger_23_joint", Axis::F1Distal),
 ];
 
-/// The node's tactile matrix order: message entry i holds DSA matrix `TACTILE_ORDER[i]`
-/// (`dsa_reorder = {2, 3, 4, 5, 0, 1}`: thumb, SDH finger 2, SDH finger 0; proximal first).
-pub const TACTILE_ORDER: [usize; MATRIX_COUNT] = [2, 3, 4, 5, 0, 1];
+/// The node's tactile matrix order: message entry i holds `TACTILE_ORDER[i]`
+/// (`dsa_reorder = {2, 3, 4, 5, 0, 1}` in DSA numbers: thumb, SDH finger 2, SDH finger 0;
+/// proximal first).
+pub const TACTILE_ORDER: [Matrix; MATRIX_COUNT] = [
+    Matrix::ThumbProximal,
+    Matrix::ThumbDistal,
+    Matrix::F2Proximal,
+    Matrix::F2Distal,
+    Matrix::F1Proximal,
+    Matrix::F1Distal,
+];
 
-/// The node's name of the link of DSA matrix `m` in its pressure message (entry `m`):
+/// The node's name of the link of DSA matrix number `m` in its pressure message (entry `m`):
 /// `"sdh_" + finger_names_[m / 2] + (m % 2 + 2) + "_link"` with
 /// `finger_names_ = {"finger_2", "thumb_", "finger_1"}`.
 pub const PRESSURE_SENSOR_NAMES: [&str; MATRIX_COUNT] = [
@@ -89,7 +97,7 @@ pub fn tactile_sensor(stamp: Stamp, frame: &TactileFrame) -> Vec<u8> {
     header(&mut w, stamp, "");
     w.seq_len(MATRIX_COUNT);
     for (i, m) in TACTILE_ORDER.into_iter().enumerate() {
-        let layout = matrix(m);
+        let layout = m.layout();
         w.u32(i as u32);
         w.i16(CELLS_X as i16);
         w.i16(layout.cells_y as i16);
@@ -105,8 +113,8 @@ pub fn pressure_array_list(stamp: Stamp, frame: &TactileFrame) -> Vec<u8> {
     let mut w = CdrWriter::new();
     header(&mut w, stamp, "");
     w.seq_len(MATRIX_COUNT);
-    for (m, name) in PRESSURE_SENSOR_NAMES.into_iter().enumerate() {
-        let layout = matrix(m);
+    for (m, name) in Matrix::ALL.into_iter().zip(PRESSURE_SENSOR_NAMES) {
+        let layout = m.layout();
         w.string(name);
         w.u16(CELLS_X as u16);
         w.u16(layout.cells_y as u16);
@@ -118,13 +126,6 @@ pub fn pressure_array_list(stamp: Stamp, frame: &TactileFrame) -> Vec<u8> {
         w.f64_seq(&pa);
     }
     w.into_bytes()
-}
-
-fn matrix(m: usize) -> MatrixLayout {
-    match MatrixLayout::of(m) {
-        Some(l) => l,
-        None => unreachable!("matrix indices below MATRIX_COUNT"),
-    }
 }
 
 /// One `geometry_msgs/TransformStamped` for `/tf`: `child` in the world frame, m.

@@ -12,7 +12,7 @@ use super::query::ObjectQuery;
 use super::samples::{PadSample, pad_samples};
 use crate::sim::contact::RawContact;
 use crate::sim::units::Units;
-use crate::tactile::MatrixLayout;
+use crate::tactile::Matrix;
 use nalgebra::{Isometry3, Matrix3, Point3, Vector3, Vector6};
 use rapier3d::prelude::*;
 
@@ -125,11 +125,11 @@ pub(crate) struct CompliantPads {
 
 impl CompliantPads {
     /// Patches for the given (pad index, link, matrix) triples, `per_cell` samples a side.
-    pub fn new(layer: Layer, pads: &[(usize, usize, usize)], per_cell: usize) -> CompliantPads {
+    pub fn new(layer: Layer, pads: &[(usize, usize, Matrix)], per_cell: usize) -> CompliantPads {
         let patches = pads
             .iter()
-            .filter_map(|&(pad, link, matrix)| {
-                let samples = pad_samples(&MatrixLayout::of(matrix)?, per_cell);
+            .map(|&(pad, link, matrix)| {
+                let samples = pad_samples(&matrix.layout(), per_cell);
                 let n = samples.len();
                 let centre = samples
                     .iter()
@@ -139,7 +139,7 @@ impl CompliantPads {
                     .iter()
                     .map(|s| (Vector3::from(s.link_mm) - centre).norm())
                     .fold(0.0, f64::max);
-                Some(Patch {
+                Patch {
                     pad,
                     link,
                     samples,
@@ -152,7 +152,7 @@ impl CompliantPads {
                     point_mm: Point3::origin(),
                     stiffness_n_per_mm: 0.0,
                     depth_mm: 0.0,
-                })
+                }
             })
             .collect();
         CompliantPads {
@@ -428,7 +428,7 @@ mod tests {
             &mut pw.bodies,
         );
         let layer = Layer::calibrated(3.0, 3.0, 3.0);
-        let pads = CompliantPads::new(layer, &[(0, 0, 1)], 2);
+        let pads = CompliantPads::new(layer, &[(0, 0, Matrix::F1Distal)], 2);
         (pw, pads, link, body, collider)
     }
 

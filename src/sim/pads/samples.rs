@@ -101,10 +101,11 @@ pub(crate) fn pad_samples(m: &MatrixLayout, per_cell: usize) -> Vec<PadSample> {
 mod tests {
     use super::*;
     use crate::sim::patch::pad_coordinates;
+    use crate::tactile::Matrix;
 
     #[test]
     fn samples_tile_each_active_cell_with_its_area_and_centroid() {
-        let m = MatrixLayout::of(3).unwrap_or_else(|| unreachable!());
+        let m = Matrix::ThumbDistal.layout();
         for n in [1, 2, 3] {
             let s = pad_samples(&m, n);
             for row in 0..m.cells_y {
