@@ -1,5 +1,5 @@
-//! The shipped fingertip mesh is exactly (byte for byte) what `sim::geometry` generates from
-//! the paper's surface. Regenerate with
+//! The shipped fingertip mesh is exactly (byte for byte) what `sim::shapes::geometry`
+//! generates from the paper's surface. Regenerate with
 //! `cargo test --release --test sim_assets -- --ignored write_the_fingertip_asset`, then run
 //! the comparison again: it only reads the shipped file, so it never compares a file with
 //! itself.

@@ -2,8 +2,8 @@
 //! indexed mesh, and the closed-surface check that a volume needs.
 //!
 //! The hand model's meshes (`model`), a user's object (`sim`, `shape.kind = "mesh"`) and the
-//! generated fingertip asset (`sim::geometry`, written) go through here; nothing else in the
-//! crate reads or writes a mesh file.
+//! generated fingertip asset (`sim::shapes::geometry`, written) go through here; nothing else
+//! in the crate reads or writes a mesh file.
 
 mod stl;
 

@@ -4,7 +4,7 @@
 //! unknown fields and carry their unit in every field name. [`SimConfig::validate`] names the
 //! offending field in its error (`object.mass_kg must be positive and finite, got -1`).
 
-use super::mesh_object::{LoadedMesh, MeshObjectError, load_object_mesh};
+use super::shapes::mesh_object::{LoadedMesh, MeshObjectError, load_object_mesh};
 use crate::tactile::ImperfectionOptions;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -464,7 +464,7 @@ pub enum ObjectShape {
         /// Edge lengths (x, y, z), mm.
         size_mm: [f64; 3],
     },
-    /// A closed triangle mesh from a file (`sim::mesh_object`): binary or ASCII STL, or OBJ.
+    /// A closed triangle mesh from a file (`sim::shapes::mesh_object`): binary or ASCII STL, or OBJ.
     /// Its coordinates times `mm_per_unit` are the object frame; the collider is its convex
     /// hull, or a convex decomposition (VHACD) with `decompose = true`; mass and inertia are
     /// the mesh's, scaled to `mass_kg`.

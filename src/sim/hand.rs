@@ -1,10 +1,12 @@
 //! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
 //! recordings (link poses, object pose, ground-truth contacts).
 
+use super::actuation::servo::Reference;
 use super::config::{ObjectShape, SimConfig, SimConfigError};
+use super::contact::RawContact;
+use super::error::BuildError;
 use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
-use super::servo::Reference;
-use super::world::{BuildError, RawContact, World, motor_of};
+use super::world::{World, motor_of};
 use crate::backend::{
     BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
 };
@@ -26,7 +28,7 @@ pub enum SimError {
     Model(#[from] ModelError),
     /// The object's mesh cannot be used.
     #[error("the object's mesh: {0}")]
-    Mesh(#[from] super::mesh_object::MeshObjectError),
+    Mesh(#[from] super::shapes::mesh_object::MeshObjectError),
     /// The rapier world could not be built.
     #[error("cannot build the physics world: {detail}")]
     Build {

@@ -11,7 +11,7 @@
 //! the texel grid (see `TactileOptions`), renormalised over the matrix's active cells.
 
 use super::config::{PatchKernel, TactileOptions};
-use super::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
+use super::shapes::geometry::{PROXIMAL_PAD_START_Z_MM, PROXIMAL_PAD_X_MM};
 use crate::hand::PadPart;
 use crate::kinematics::{Vec2, project_onto_surface, surface_point};
 use crate::tactile::{

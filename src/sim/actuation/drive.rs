@@ -7,7 +7,7 @@
 //! geared servos. Their encoders report what the gears do, and the coupling between the
 //! links' inertias is far below what the servo rejects, so each axis is one scalar dof with
 //! the diagonal of the fingers' mass matrix as its inertia. The compliance of a grasp is in
-//! the fingertip pads (the simulator's compliant layer, `super::pads`), whose stiffness the
+//! the fingertip pads (the simulator's compliant layer, `sim::pads`), whose stiffness the
 //! drive takes with the load. The external torque is taken from the previous physics step's
 //! contacts.
 

@@ -2,11 +2,14 @@
 //! convex hull with a closed-form bounding box for the two-curvature body, or a user's mesh's
 //! hull or convex pieces) and body.
 
-use super::config::{ObjectShape, SimConfig};
-use super::ellipsoid::Ellipsoid;
-use super::geometry::two_curvature_points_mm;
-use super::two_curvature::TwoCurvatureHull;
-use super::world::{BuildError, Units, rpy_deg};
+use super::scene::rpy_deg;
+use crate::sim::config::{ObjectShape, SimConfig};
+use crate::sim::error::BuildError;
+use crate::sim::shapes::ellipsoid::Ellipsoid;
+use crate::sim::shapes::geometry::two_curvature_points_mm;
+use crate::sim::shapes::hulls;
+use crate::sim::shapes::two_curvature::TwoCurvatureHull;
+use crate::sim::units::Units;
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
 
@@ -15,7 +18,7 @@ pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape>
     let m = |v: f64| u.length(v);
     let hull = |pts: Vec<[f64; 3]>| {
         let pts: Vec<Vector> = pts.into_iter().map(|p| u.point(p)).collect();
-        super::hulls::convex_hull(&pts)
+        hulls::convex_hull(&pts)
     };
     match *shape {
         ObjectShape::Mesh { ref loaded, .. } => loaded.get()?.shape(u),

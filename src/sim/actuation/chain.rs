@@ -3,11 +3,12 @@
 //! contacts and the links' weight put on each axis. Pure math over the [`HandModel`], mm and
 //! f64.
 
-use super::contact::{PadCollider, RawContact};
 use super::drive::Drive;
-use super::world::{BuildError, Units};
 use crate::hand::NUM_AXES;
 use crate::model::{HandModel, world_from_palm_mm};
+use crate::sim::contact::{PadCollider, RawContact};
+use crate::sim::error::BuildError;
+use crate::sim::units::Units;
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
 /// A rapier (f32) vector as f64, same unit.

@@ -9,8 +9,8 @@
 //! touched.
 
 use super::hulls;
-use super::units::Units;
 use crate::mesh::{IndexedMesh, MeshFileError, parse_mesh, unmatched_edges};
+use crate::sim::units::Units;
 use rapier3d::parry::mass_properties::MassProperties;
 use rapier3d::parry::math::Matrix;
 use rapier3d::prelude::{Pose, SharedShape, Vector};

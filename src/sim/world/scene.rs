@@ -1,22 +1,23 @@
 //! The rapier world built from the [`HandModel`]: a fixed palm, kinematic finger links posed
-//! by the axis drives ([`super::drive`], [`super::chain`]), the object, and the fingertip
-//! pads as the simulator's own compliant contact ([`super::pads`]): a fingertip link has no
+//! by the axis drives ([`crate::sim::actuation`]), the object, and the fingertip pads as the
+//! simulator's own compliant contact ([`crate::sim::pads`]): a fingertip link has no
 //! collider in rapier, its pad's layer pushes the object before each rapier step.
 //!
 //! rapier works in the paper's world frame in f32 and millimetres ([`Units::MILLIMETRES`]);
 //! everything leaving this module is in mm, N and f64.
 
-use super::chain::Kinematics;
-use super::config::{MotorOptions, SimConfig};
-use super::contact::pad_contacts;
-pub(crate) use super::contact::{PadCollider, RawContact};
-use super::drive::{Drive, DriveParams, Load};
 use super::objects::insert_object;
-use super::pads::{CompliantPads, Layer, StepInput};
-use super::servo::Reference;
-pub(crate) use super::units::Units;
 use crate::hand::{Axis, NUM_AXES};
 use crate::model::{HandModel, Primitive};
+use crate::sim::actuation::chain::Kinematics;
+use crate::sim::actuation::drive::{Drive, DriveParams, Load};
+use crate::sim::actuation::servo::Reference;
+use crate::sim::config::{MotorOptions, SimConfig};
+use crate::sim::contact::{PadCollider, RawContact, pad_contacts};
+use crate::sim::error::BuildError;
+use crate::sim::pads::{CompliantPads, Layer, StepInput};
+use crate::sim::shapes::hulls;
+use crate::sim::units::Units;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
@@ -97,7 +98,7 @@ fn shape_of(p: &Primitive, u: Units) -> Option<(SharedShape, UnitQuaternion<f64>
         }
         Primitive::ConvexMesh { vertices_mm, .. } => {
             let pts: Vec<Vector> = vertices_mm.iter().map(|v| u.point(*v)).collect();
-            (super::hulls::convex_hull(&pts)?, UnitQuaternion::identity())
+            (hulls::convex_hull(&pts)?, UnitQuaternion::identity())
         }
     })
 }
@@ -134,15 +135,6 @@ pub(crate) struct World {
     pub compliant: CompliantPads,
     /// Scratch: each link's pose at the step's start and end, mm, for the pads' step.
     link_poses_mm: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>>,
-}
-
-/// Why the world could not be built.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) enum BuildError {
-    /// A convex hull could not be built (degenerate point set).
-    DegenerateShape(String),
-    /// The model's joints do not form a tree rooted at the palm.
-    Joint(String),
 }
 
 impl World {
