@@ -1,71 +1,18 @@
-//! [`SimHand`]: the simulated SDH2 behind [`HandBackend`], plus read-only inspection for
-//! recordings (link poses, object pose, ground-truth contacts).
+//! The simulated SDH2 ([`SimHand`]): its construction, its physics step and tactile image,
+//! and read-only inspection for recordings (link poses, object pose, ground-truth contacts).
 
-use super::actuation::servo::Reference;
-use super::config::{ObjectShape, SimConfig, SimConfigError};
-use super::contact::RawContact;
-use super::error::BuildError;
-use super::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
-use super::world::{World, motor_of};
-use crate::backend::{
-    BackendError, Disturbance, GroundTruthContact, HandBackend, ObjectState, SafetyError,
-};
+use super::sim_error::SimError;
+use crate::backend::{HandBackend, ObjectState};
 use crate::hand::{Axis, JointLimits, JointVector, NUM_AXES};
-use crate::model::{HandModel, ModelError, WORLD_FROM_PALM_MM};
-use crate::tactile::{Imperfection, Matrix, TactileFrame};
+use crate::model::{HandModel, WORLD_FROM_PALM_MM};
+use crate::sim::actuation::servo::Reference;
+use crate::sim::config::{ObjectShape, SimConfig};
+use crate::sim::contact::RawContact;
+use crate::sim::patch::{PatchModel, pad_coordinates, pad_point_link_mm};
+use crate::sim::world::{World, motor_of};
+use crate::tactile::Matrix;
 use nalgebra::Point3;
 use rapier3d::prelude::{RigidBodyType, Vector};
-use thiserror::Error;
-
-/// Why the simulator cannot start or go on.
-#[derive(Debug, Error)]
-pub enum SimError {
-    /// The configuration is invalid.
-    #[error("invalid simulator configuration: {0}")]
-    Config(#[from] SimConfigError),
-    /// The hand model is invalid.
-    #[error("invalid hand model: {0}")]
-    Model(#[from] ModelError),
-    /// The object's mesh cannot be used.
-    #[error("the object's mesh: {0}")]
-    Mesh(#[from] super::shapes::mesh_object::MeshObjectError),
-    /// The rapier world could not be built.
-    #[error("cannot build the physics world: {detail}")]
-    Build {
-        /// What failed.
-        detail: String,
-    },
-    /// The object can only be moved by hand while it is still a fixture.
-    #[error("the object was already released; it can no longer be moved as a fixture")]
-    ObjectReleased,
-    /// A pose that is not finite.
-    #[error("a fixture pose must be finite")]
-    NonFinitePose,
-    /// The object is still a fixture: it cannot be spun.
-    #[error("the object is still a fixture; it can only be spun once released")]
-    ObjectNotReleased,
-    /// An angular velocity that is not finite.
-    #[error("an angular velocity must be finite")]
-    NonFiniteVelocity,
-    /// A body left the finite numbers (the physics blew up).
-    #[error("the simulation diverged at t = {time_s} s: {what} is not finite")]
-    Diverged {
-        /// Simulated time, s.
-        time_s: f64,
-        /// Which quantity.
-        what: &'static str,
-    },
-}
-
-impl From<BuildError> for SimError {
-    fn from(e: BuildError) -> Self {
-        let detail = match e {
-            BuildError::DegenerateShape(s) => format!("degenerate convex hull for the {s}"),
-            BuildError::Joint(s) => s,
-        };
-        SimError::Build { detail }
-    }
-}
 
 /// Pose of one hand link in the paper's world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,21 +58,21 @@ fn quat_xyzw(q: &nalgebra::UnitQuaternion<f64>) -> [f64; 4] {
 /// good. `stop` freezes the servo targets at the measured angles (the SDH2 gears hold the
 /// fingers), it does not make them limp.
 pub struct SimHand {
-    config: SimConfig,
-    model: HandModel,
-    world: World,
-    patch: PatchModel,
-    limits: JointLimits,
-    commanded: JointVector,
-    servo: [Reference; NUM_AXES],
-    steps: u64,
-    owed_s: f64,
-    released: bool,
-    force_until_step: Option<u64>,
-    contacts: Vec<RawContact>,
+    pub(super) config: SimConfig,
+    pub(super) model: HandModel,
+    pub(super) world: World,
+    pub(super) patch: PatchModel,
+    pub(super) limits: JointLimits,
+    pub(super) commanded: JointVector,
+    pub(super) servo: [Reference; NUM_AXES],
+    pub(super) steps: u64,
+    pub(super) owed_s: f64,
+    pub(super) released: bool,
+    pub(super) force_until_step: Option<u64>,
+    pub(super) contacts: Vec<RawContact>,
     /// The compliant pads' contacts of the last step (one per loaded pad).
-    pad_contacts: Vec<RawContact>,
-    samples: Vec<RawContact>,
+    pub(super) pad_contacts: Vec<RawContact>,
+    pub(super) samples: Vec<RawContact>,
 }
 
 impl SimHand {
@@ -277,7 +224,7 @@ impl SimHand {
         f
     }
 
-    fn release_object(&mut self) {
+    pub(super) fn release_object(&mut self) {
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
             b.set_body_type(RigidBodyType::Dynamic, true);
         }
@@ -304,7 +251,7 @@ impl SimHand {
         }
         let pose = nalgebra::Isometry3::from_parts(
             nalgebra::Translation3::new(position_mm[0], position_mm[1], position_mm[2]),
-            super::world::rpy_deg(orientation_rpy_deg),
+            crate::sim::world::rpy_deg(orientation_rpy_deg),
         );
         let units = self.world.units;
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
@@ -323,7 +270,7 @@ impl SimHand {
             return Err(SimError::NonFiniteVelocity);
         }
         if let Some(b) = self.world.pw.bodies.get_mut(self.world.object_body) {
-            b.set_angvel(super::world::vector(angvel_rad_s), true);
+            b.set_angvel(crate::sim::world::vector(angvel_rad_s), true);
         }
         Ok(())
     }
@@ -439,125 +386,5 @@ impl SimHand {
         let p = pad_point_link_mm(layout.part, cgx_mm, cgy_mm)?;
         let w = self.world.pad_pose_mm(pad)? * Point3::from(p);
         Some([w.x, w.y, w.z])
-    }
-}
-
-impl HandBackend for SimHand {
-    fn name(&self) -> &'static str {
-        "sim"
-    }
-
-    fn joint_limits(&self) -> JointLimits {
-        self.limits
-    }
-
-    fn read_joints(&mut self) -> Result<JointVector, BackendError> {
-        let mut q = JointVector::ZERO;
-        for a in Axis::ALL {
-            q.set(a, self.world.joint_angle(a));
-        }
-        Ok(q)
-    }
-
-    fn command_targets(&mut self, targets: &JointVector) -> Result<(), BackendError> {
-        if let Some(axis) = Axis::ALL.into_iter().find(|&a| !targets.get(a).is_finite()) {
-            return Err(BackendError::Safety(SafetyError::NonFinite { axis }));
-        }
-        self.commanded = self.limits.clamp(targets);
-        Ok(())
-    }
-
-    fn read_tactile(&mut self) -> Result<TactileFrame, BackendError> {
-        Ok(self.patch.held().clone())
-    }
-
-    fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
-        if !(0.0..=3600.0).contains(&dt_s) {
-            return Err(BackendError::Simulation(format!(
-                "cannot advance by {dt_s} s"
-            )));
-        }
-        let dt = self.config.physics.dt_s;
-        self.owed_s += dt_s;
-        let n = ((self.owed_s + 1e-9 * dt) / dt).floor().max(0.0) as u64;
-        self.owed_s -= n as f64 * dt;
-        for _ in 0..n {
-            self.step()
-                .map_err(|e| BackendError::Simulation(e.to_string()))?;
-        }
-        Ok(())
-    }
-
-    fn stop(&mut self) -> Result<(), BackendError> {
-        let q = self.read_joints()?;
-        self.commanded = self.limits.clamp(&q);
-        for a in Axis::ALL {
-            self.servo[a.index()] = Reference::at(self.commanded.get(a));
-        }
-        Ok(())
-    }
-
-    fn elapsed_s(&self) -> f64 {
-        self.steps as f64 * self.config.physics.dt_s
-    }
-}
-
-impl crate::backend::GroundTruth for SimHand {
-    fn object_state(&self) -> Option<ObjectState> {
-        Some(self.object_pose())
-    }
-
-    fn strongest_imperfection(&self, matrix: Matrix) -> Option<(Imperfection, f64)> {
-        self.patch.strongest_imperfection(matrix)
-    }
-
-    fn ground_truth_contacts(&self) -> Vec<GroundTruthContact> {
-        self.solver_contacts()
-            .into_iter()
-            .map(|c| GroundTruthContact {
-                matrix: c.matrix,
-                point_mm: c.point_mm,
-                normal: c.normal,
-                force_n: c.force_n,
-            })
-            .collect()
-    }
-
-    fn disturb(&mut self, d: Disturbance) -> Result<(), BackendError> {
-        let v = match d {
-            Disturbance::Impulse { impulse_ns } => impulse_ns,
-            Disturbance::Force { force_n, .. } => force_n,
-        };
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err(BackendError::Simulation(
-                "a disturbance must be finite".to_owned(),
-            ));
-        }
-        // A push on the fixture lets go of it: the disturbance is meant for the object.
-        if !self.released {
-            self.release_object();
-        }
-        let vec = self.world.units.si(v);
-        let body = self
-            .world
-            .pw
-            .bodies
-            .get_mut(self.world.object_body)
-            .ok_or_else(|| BackendError::Simulation("the object body is gone".to_owned()))?;
-        match d {
-            Disturbance::Impulse { .. } => body.apply_impulse(vec, true),
-            Disturbance::Force { duration_s, .. } => {
-                if !(duration_s.is_finite() && duration_s >= 0.0) {
-                    return Err(BackendError::Simulation(format!(
-                        "force duration {duration_s} s is invalid"
-                    )));
-                }
-                body.reset_forces(true);
-                body.add_force(vec, true);
-                let n = (duration_s / self.config.physics.dt_s).round() as u64;
-                self.force_until_step = Some(self.steps + n);
-            }
-        }
-        Ok(())
     }
 }
