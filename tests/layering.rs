@@ -159,3 +159,25 @@ fn the_room_check_sees_an_import_up() {
     assert_eq!(heads, ["hand", "world", "units"]);
     assert!(sim_path_heads("use super::super::shapes::hulls;").contains(&"shapes".to_owned()));
 }
+
+/// The hardware driver names its options, not the command line's flags: no string in
+/// `src/hw/`'s code starts with `--` (`cli` words its errors by flag).
+#[test]
+fn hw_names_no_command_line_flag() {
+    let hw = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/hw");
+    let mut files = Vec::new();
+    rust_files(&hw, &mut files);
+    assert!(files.len() > 10, "found only {} hw files", files.len());
+    let flags: Vec<String> = files
+        .iter()
+        .flat_map(|f| {
+            let text = std::fs::read_to_string(f).unwrap_or_default();
+            text.lines()
+                .map(|l| l.split("//").next().unwrap_or_default().to_owned())
+                .filter(|code| code.contains("\"--"))
+                .map(|code| format!("{}: {}", f.display(), code.trim()))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert!(flags.is_empty(), "flags named in src/hw: {flags:#?}");
+}

@@ -1,9 +1,12 @@
 //! Opening a backend for a scenario: the one place where the command line reaches the
 //! simulator or the hardware driver (`sdh2 run` and `sdh2 sweep` both come here).
 
+use super::CliError;
 use crate::backend::{HandBackend, SafeHand, SafetyLimits};
 use crate::campaign::{BackendFactory, OpenFailure};
-use crate::hw::{HardwareConfig, HardwareOptions, Sdh2Hand, Sdh2Settings};
+use crate::hw::{
+    HardwareConfig, HardwareOption, HardwareOptions, HardwareOptionsError, Sdh2Hand, Sdh2Settings,
+};
 use crate::scenario::Scenario;
 use crate::sim::SimHand;
 use crate::tactile::ContactExtraction;
@@ -127,5 +130,116 @@ impl HardwareArgs {
             read_timeout_ms: self.read_timeout_ms,
             tactile_boot_wait_s: self.tactile_boot_wait_s,
         }
+    }
+
+    /// The validated hardware configuration these flags give, or the usage error in the
+    /// flags' words.
+    pub fn config(&self) -> Result<HardwareConfig, CliError> {
+        self.options()
+            .validate()
+            .map_err(|e| CliError::BadInput(flag_message(&e)))
+    }
+}
+
+/// The flag of `sdh2 run` and `sdh2 sweep` that sets a hardware option.
+pub const fn flag(option: HardwareOption) -> &'static str {
+    match option {
+        HardwareOption::Port => "--port",
+        HardwareOption::TactilePort => "--tactile-port",
+        HardwareOption::Tcp => "--tcp",
+        HardwareOption::ReadTimeoutMs => "--read-timeout-ms",
+        HardwareOption::TactileBootWaitS => "--tactile-boot-wait-s",
+    }
+}
+
+/// A hardware-options error as the command line says it: by its flags.
+fn flag_message(e: &HardwareOptionsError) -> String {
+    let [port, tactile, tcp] = [
+        HardwareOption::Port,
+        HardwareOption::TactilePort,
+        HardwareOption::Tcp,
+    ]
+    .map(flag);
+    match e {
+        HardwareOptionsError::NoConnection => {
+            format!("the sdh2 backend needs {port} DEV and {tactile} DEV, or {tcp} HOST")
+        }
+        HardwareOptionsError::SerialAndTcp => {
+            format!("{tcp} cannot be combined with {port} or {tactile}")
+        }
+        HardwareOptionsError::MissingSerialPort { missing } => format!(
+            "serial connection needs both {port} (joint controller) and {tactile} (tactile \
+             controller); missing {}",
+            flag(*missing)
+        ),
+        HardwareOptionsError::SamePort { device } => format!(
+            "{port} and {tactile} both name {device}; the SDH2 has two separate serial links"
+        ),
+        HardwareOptionsError::OutOfRange {
+            option,
+            min,
+            max,
+            got,
+        } => format!(
+            "{} must be between {min} and {max}, got {got}",
+            flag(*option)
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The messages name the flags, as they did when `hw` wrote them.
+    #[test]
+    fn hardware_errors_name_the_flags() {
+        let args = |port: Option<&str>, tactile: Option<&str>, tcp: Option<&str>| HardwareArgs {
+            port: port.map(str::to_owned),
+            tactile_port: tactile.map(str::to_owned),
+            tcp: tcp.map(str::to_owned),
+            sdh_port: 23,
+            dsa_port: 13000,
+            read_timeout_ms: 1000,
+            tactile_boot_wait_s: 10.0,
+        };
+        let message = |a: HardwareArgs| match a.config() {
+            Err(CliError::BadInput(m)) => m,
+            other => panic!("not bad input: {other:?}"),
+        };
+        assert_eq!(
+            message(args(None, None, None)),
+            "the sdh2 backend needs --port DEV and --tactile-port DEV, or --tcp HOST"
+        );
+        assert_eq!(
+            message(args(Some("a"), None, Some("h"))),
+            "--tcp cannot be combined with --port or --tactile-port"
+        );
+        assert_eq!(
+            message(args(Some("a"), None, None)),
+            "serial connection needs both --port (joint controller) and --tactile-port (tactile \
+             controller); missing --tactile-port"
+        );
+        assert_eq!(
+            message(args(Some("a"), Some("a"), None)),
+            "--port and --tactile-port both name a; the SDH2 has two separate serial links"
+        );
+        let slow = HardwareArgs {
+            read_timeout_ms: 0,
+            ..args(None, None, Some("h"))
+        };
+        assert_eq!(
+            message(slow),
+            "--read-timeout-ms must be between 10 and 60000, got 0"
+        );
+        let boot = HardwareArgs {
+            tactile_boot_wait_s: -1.0,
+            ..args(None, None, Some("h"))
+        };
+        assert_eq!(
+            message(boot),
+            "--tactile-boot-wait-s must be between 0 and 120, got -1"
+        );
+        assert!(args(None, None, Some("h")).config().is_ok());
     }
 }

@@ -54,12 +54,7 @@ pub fn execute(args: &RunArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError> 
     let kind = args.backend.unwrap_or(scenario.backend);
     // Validate everything that can be bad input before touching a backend.
     let hw_config = match kind {
-        BackendKind::Sdh2 => Some(
-            args.hardware
-                .options()
-                .validate()
-                .map_err(|e| CliError::BadInput(e.to_string()))?,
-        ),
+        BackendKind::Sdh2 => Some(args.hardware.config()?),
         BackendKind::Sim => None,
     };
     if kind == BackendKind::Sdh2 && !scenario.world.tactile.imperfections.is_none() {

@@ -143,7 +143,7 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
     let factory: Box<dyn BackendFactory> = match args.backend {
         BackendKind::Sim => Box::new(SimFactory),
         BackendKind::Sdh2 => Box::new(Sdh2Factory {
-            config: args.hardware.options().validate().map_err(bad)?,
+            config: args.hardware.config()?,
         }),
     };
     if args.backend == BackendKind::Sdh2 {

@@ -36,7 +36,7 @@ pub mod transport;
 pub use backend::Sdh2Hand;
 pub use link_error::LinkError;
 pub use options::{
-    Connection, HardwareConfig, HardwareOptions, HardwareOptionsError, Sdh2Settings,
+    Connection, HardwareConfig, HardwareOption, HardwareOptions, HardwareOptionsError, Sdh2Settings,
 };
 
 /// Byte vectors of the fact sheet, written as hex with any separators.

@@ -1,11 +1,12 @@
-//! Options and settings of the hardware backend, validated into typed values (`cli` fills
-//! the options from its flags).
+//! Options and settings of the hardware backend, validated into typed values. The errors
+//! name the options by their field ([`HardwareOption`]); `cli` fills the options from its
+//! flags and names the flags in its messages.
 
+use std::fmt;
 use std::time::Duration;
 use thiserror::Error;
 
-/// How to reach the real SDH2 (the flags `--port`, `--tactile-port`, `--tcp`, ... of `sdh2 run`
-/// and `sdh2 sweep`).
+/// How to reach the real SDH2.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HardwareOptions {
     /// Serial device of the joint controller (RS232, 115200 8N1), e.g. /dev/ttyUSB0.
@@ -38,34 +39,68 @@ impl Default for HardwareOptions {
     }
 }
 
+/// One of the [`HardwareOptions`] an error names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HardwareOption {
+    /// [`HardwareOptions::port`].
+    Port,
+    /// [`HardwareOptions::tactile_port`].
+    TactilePort,
+    /// [`HardwareOptions::tcp`].
+    Tcp,
+    /// [`HardwareOptions::read_timeout_ms`].
+    ReadTimeoutMs,
+    /// [`HardwareOptions::tactile_boot_wait_s`].
+    TactileBootWaitS,
+}
+
+impl HardwareOption {
+    /// The field's name in [`HardwareOptions`].
+    pub const fn field(self) -> &'static str {
+        match self {
+            HardwareOption::Port => "port",
+            HardwareOption::TactilePort => "tactile_port",
+            HardwareOption::Tcp => "tcp",
+            HardwareOption::ReadTimeoutMs => "read_timeout_ms",
+            HardwareOption::TactileBootWaitS => "tactile_boot_wait_s",
+        }
+    }
+}
+
+impl fmt::Display for HardwareOption {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.field())
+    }
+}
+
 /// Hardware options that do not make sense together.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum HardwareOptionsError {
     /// Neither serial ports nor TCP given.
-    #[error("the sdh2 backend needs --port DEV and --tactile-port DEV, or --tcp HOST")]
+    #[error("the sdh2 backend needs a serial port and a tactile port, or a TCP host")]
     NoConnection,
     /// Serial and TCP both given.
-    #[error("--tcp cannot be combined with --port or --tactile-port")]
+    #[error("a TCP host cannot be combined with serial ports")]
     SerialAndTcp,
     /// Only one of the two serial ports given.
     #[error(
-        "serial connection needs both --port (joint controller) and --tactile-port (tactile controller); missing {missing}"
+        "a serial connection needs both the joint controller's and the tactile controller's port; missing {missing}"
     )]
     MissingSerialPort {
-        /// The flag that is missing.
-        missing: &'static str,
+        /// The option that is missing.
+        missing: HardwareOption,
     },
-    /// Both serial flags name the same device.
-    #[error("--port and --tactile-port both name {device}; the SDH2 has two separate serial links")]
+    /// Both serial ports name the same device.
+    #[error("both serial ports name {device}; the SDH2 has two separate serial links")]
     SamePort {
         /// The device.
         device: String,
     },
     /// A zero or absurd timeout.
-    #[error("--{flag} must be between {min} and {max}, got {got}")]
+    #[error("{option} must be between {min} and {max}, got {got}")]
     OutOfRange {
-        /// The flag.
-        flag: &'static str,
+        /// The option.
+        option: HardwareOption,
         /// Lowest allowed.
         min: String,
         /// Highest allowed.
@@ -108,7 +143,7 @@ pub struct HardwareConfig {
 }
 
 impl HardwareOptions {
-    /// Check the combination of flags.
+    /// Check the combination of options.
     pub fn validate(&self) -> Result<HardwareConfig, HardwareOptionsError> {
         let connection = match (&self.tcp, &self.port, &self.tactile_port) {
             (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
@@ -122,11 +157,13 @@ impl HardwareOptions {
             (None, None, None) => return Err(HardwareOptionsError::NoConnection),
             (None, Some(_), None) => {
                 return Err(HardwareOptionsError::MissingSerialPort {
-                    missing: "--tactile-port",
+                    missing: HardwareOption::TactilePort,
                 });
             }
             (None, None, Some(_)) => {
-                return Err(HardwareOptionsError::MissingSerialPort { missing: "--port" });
+                return Err(HardwareOptionsError::MissingSerialPort {
+                    missing: HardwareOption::Port,
+                });
             }
             (None, Some(s), Some(d)) if s == d => {
                 return Err(HardwareOptionsError::SamePort { device: s.clone() });
@@ -138,7 +175,7 @@ impl HardwareOptions {
         };
         if !(10..=60_000).contains(&self.read_timeout_ms) {
             return Err(HardwareOptionsError::OutOfRange {
-                flag: "read-timeout-ms",
+                option: HardwareOption::ReadTimeoutMs,
                 min: "10".into(),
                 max: "60000".into(),
                 got: self.read_timeout_ms.to_string(),
@@ -148,7 +185,7 @@ impl HardwareOptions {
             && (0.0..=120.0).contains(&self.tactile_boot_wait_s))
         {
             return Err(HardwareOptionsError::OutOfRange {
-                flag: "tactile-boot-wait-s",
+                option: HardwareOption::TactileBootWaitS,
                 min: "0".into(),
                 max: "120".into(),
                 got: self.tactile_boot_wait_s.to_string(),
@@ -194,7 +231,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn flag_combinations_are_checked() {
+    fn option_combinations_are_checked() {
         let base = HardwareOptions::default();
         assert_eq!(base.validate(), Err(HardwareOptionsError::NoConnection));
         let tcp = HardwareOptions {
@@ -221,7 +258,7 @@ mod tests {
         assert_eq!(
             half.validate(),
             Err(HardwareOptionsError::MissingSerialPort {
-                missing: "--tactile-port"
+                missing: HardwareOption::TactilePort
             })
         );
         let same = HardwareOptions {
@@ -239,7 +276,7 @@ mod tests {
         assert!(matches!(
             zero.validate(),
             Err(HardwareOptionsError::OutOfRange {
-                flag: "read-timeout-ms",
+                option: HardwareOption::ReadTimeoutMs,
                 ..
             })
         ));
