@@ -103,7 +103,7 @@ impl BaseMeasure {
 ///
 /// Qc = sum over i in {theta2, theta3, theta5, theta6} of (theta_i / 180 deg)^2, angles in
 /// degrees (Montaño & Suárez: the joints' distance from their mid-range 0, scaled by the
-/// range). Gradient, per rad: dQc/dtheta_i = 2 theta_i[deg] / (180 * pi).
+/// range). Gradient, per rad: dQc/dtheta_i = 2 theta_i (in deg) / (180 * pi).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Comfort;
 

@@ -388,7 +388,7 @@ impl HandBackend for Sdh2Hand {
     }
 
     /// Waits until the next control cycle, draining tactile input meanwhile: `dt_s` in real
-    /// time, and until the tactile controller's clock is within [`DEVICE_LEAD_MS`] of the
+    /// time, and until the tactile controller's clock is within `DEVICE_LEAD_MS` of the
     /// loop's device time (`dt_s` further than the previous cycle's).
     fn advance(&mut self, dt_s: f64) -> Result<(), BackendError> {
         let dt = if dt_s.is_finite() && dt_s > 0.0 {

@@ -9,6 +9,7 @@ use crate::mesh::{StlError, parse_stl};
 use crate::tactile::Matrix;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 use thiserror::Error;
 
 /// The shipped URDF.
@@ -322,11 +323,19 @@ fn joint_kind_name(t: &urdf_rs::JointType) -> &'static str {
 }
 
 impl HandModel {
-    /// The shipped SDH2 model.
+    /// The shipped SDH2 model. It is parsed once per process (every simulated run starts
+    /// from it); each call returns a copy of that parse.
     pub fn sdh2() -> Result<HandModel, ModelError> {
-        HandModel::from_urdf_str(SDH2_URDF, &|file| {
+        static SDH2: OnceLock<HandModel> = OnceLock::new();
+        if let Some(model) = SDH2.get() {
+            return Ok(model.clone());
+        }
+        // The embedded files are fixed: a parse that fails once fails every time, so only a
+        // success is kept.
+        let model = HandModel::from_urdf_str(SDH2_URDF, &|file| {
             (file == "sdh2_fingertip.stl").then(|| SDH2_FINGERTIP_STL.to_vec())
-        })
+        })?;
+        Ok(SDH2.get_or_init(|| model).clone())
     }
 
     /// Load a URDF file; its mesh files are read relative to the URDF's directory
@@ -534,4 +543,21 @@ fn tree_order(links: &[LinkModel], joints: Vec<JointModel>) -> Result<Vec<JointM
         });
     }
     Ok(ordered)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cached model is the parse it replaces, on the first call and on every later one.
+    #[test]
+    fn the_cached_model_equals_a_fresh_parse() {
+        let fresh = HandModel::from_urdf_str(SDH2_URDF, &|file| {
+            (file == "sdh2_fingertip.stl").then(|| SDH2_FINGERTIP_STL.to_vec())
+        })
+        .expect("the shipped URDF parses");
+        for _ in 0..2 {
+            assert_eq!(HandModel::sdh2().expect("the shipped model"), fresh);
+        }
+    }
 }

@@ -13,7 +13,7 @@
 //!   pads' contact forces and the links' weight; the base mimic is the kinematics'), the
 //!   servo reference rate-limited to the velocity limits; joint limits from the URDF. The
 //!   thumb starts folded back (-90 deg), clear of the object.
-//! - Fingertip pads ([`pads`]): the simulator's own compliant contact, not rapier's. Each
+//! - Fingertip pads (`pads`): the simulator's own compliant contact, not rapier's. Each
 //!   fingertip's sensor surface (16 mm flat + 60 mm arc) is an elastic-foundation layer
 //!   sampled on the DSACON32m cells; the object's indentation at each sample (parry's
 //!   geometry, closed forms for the primitives) gives a Hunt-Crossley pressure and a stick

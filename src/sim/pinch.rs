@@ -150,7 +150,7 @@ fn place_joints(
     }
 }
 
-/// Solver settings of the pinch (the rest is the hand's, see [`super::world`]).
+/// Solver settings of the pinch (the rest is the hand's, see `sim::world`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinchOptions {
     /// Physics step, s (pinch.xml: 0.001).
