@@ -16,12 +16,23 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The folder `rel` of the crate and its Rust files, at least `at_least` of them (so that a
+/// moved folder fails the test instead of passing it empty).
+fn rust_files_in(rel: &str, at_least: usize) -> (PathBuf, Vec<PathBuf>) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    assert!(
+        files.len() >= at_least,
+        "found only {} Rust files in {rel}",
+        files.len()
+    );
+    (dir, files)
+}
+
 #[test]
 fn clap_stays_in_the_cli() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
-    assert!(files.len() > 50, "found only {} source files", files.len());
+    let (src, files) = rust_files_in("src", 51);
     let outside: Vec<String> = files
         .iter()
         .filter(|p| !p.starts_with(src.join("cli")) && *p != &src.join("main.rs"))
@@ -98,9 +109,7 @@ fn sim_path_heads(code: &str) -> Vec<String> {
 
 #[test]
 fn sim_rooms_import_only_downward() {
-    let sim = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim");
-    let mut files = Vec::new();
-    rust_files(&sim, &mut files);
+    let (sim, files) = rust_files_in("src/sim", 30);
     // Every module name under src/sim/ belongs to exactly one room.
     let mut room_of = std::collections::BTreeMap::<String, String>::new();
     for f in &files {
@@ -164,10 +173,7 @@ fn the_room_check_sees_an_import_up() {
 /// `src/hw/`'s code starts with `--` (`cli` words its errors by flag).
 #[test]
 fn hw_names_no_command_line_flag() {
-    let hw = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/hw");
-    let mut files = Vec::new();
-    rust_files(&hw, &mut files);
-    assert!(files.len() > 10, "found only {} hw files", files.len());
+    let (_, files) = rust_files_in("src/hw", 11);
     let flags: Vec<String> = files
         .iter()
         .flat_map(|f| {
