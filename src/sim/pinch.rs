@@ -28,6 +28,7 @@ use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
 use super::pads::coupling::Finger;
 use super::pads::{CompliantPads, Layer, StepInput};
 use super::units::Units;
+use crate::tactile::Matrix;
 use nalgebra::{Isometry3, Matrix2, Matrix3, UnitQuaternion, Vector2, Vector3};
 use rapier3d::prelude::*;
 
@@ -165,15 +166,14 @@ fn place_joints(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PinchPads {
     /// The hand's compliant pads (`sim::pads`): the SDH2 layer sampled on the DSACON32m
-    /// cells, coupled to the dynamic finger links through rapier's solver
-    /// (`sim::pads::coupling`).
+    /// cells, stepped with the fingers and the object (`sim::pads::coupling`).
     #[default]
     Compliant,
     /// pinch.xml's rigid convex pads, rapier's point contacts and the twist friction.
     Rigid,
 }
 
-/// Solver settings of the pinch (the rest is the hand's, see [`super::world`]).
+/// Solver settings of the pinch (the rest is the hand's, see `sim::world`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PinchOptions {
     /// Physics step, s (pinch.xml: 0.001).
@@ -455,7 +455,7 @@ impl Pinch {
             );
             pads.push(PadCollider {
                 collider,
-                matrix: 4 * finger + 1,
+                matrix: [Matrix::F1Distal, Matrix::F2Distal][finger],
                 link: finger,
             });
         }
@@ -483,8 +483,8 @@ impl Pinch {
                 pad.dissipation_s_per_m,
                 pad.thickness_mm,
             );
-            // The fingertip matrices of fingers 1 and 2 (DSACON32m 1 and 5) on links 0 and 1.
-            let list = [(0, 0, 1), (1, 1, 5)];
+            // The fingertip matrices of fingers 1 and 2 on links 0 and 1.
+            let list = [(0, 0, Matrix::F1Distal), (1, 1, Matrix::F2Distal)];
             Some(Compliant {
                 pads: CompliantPads::new(layer, &list, pad.samples_per_cell),
                 fingers: [*fingers.first()?, *fingers.get(1)?],

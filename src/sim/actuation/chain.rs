@@ -3,11 +3,12 @@
 //! contacts and the links' weight put on each axis. Pure math over the [`HandModel`], mm and
 //! f64.
 
-use super::contact::{PadCollider, RawContact};
 use super::drive::Drive;
-use super::world::{BuildError, Units};
 use crate::hand::NUM_AXES;
 use crate::model::{HandModel, world_from_palm_mm};
+use crate::sim::contact::{PadCollider, RawContact};
+use crate::sim::error::BuildError;
+use crate::sim::units::Units;
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
 /// A rapier (f32) vector as f64, same unit.
@@ -236,6 +237,7 @@ impl Kinematics {
 mod tests {
     use super::*;
     use crate::hand::Axis;
+    use crate::tactile::Matrix;
 
     fn at_deg(q: [f64; NUM_AXES]) -> [Drive; NUM_AXES] {
         q.map(|d| Drive::at(d.to_radians()))
@@ -271,7 +273,7 @@ mod tests {
         let pose = bent.world_from_link[tip];
         let pad = [PadCollider {
             collider: rapier3d::prelude::ColliderHandle::invalid(),
-            matrix: 1,
+            matrix: Matrix::F1Distal,
             link: tip,
         }];
         let n = pose.rotation * Vector3::x();
