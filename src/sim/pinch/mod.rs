@@ -23,13 +23,17 @@
 //! other finger. Only the fingertip pads and a palm box (which catches a dropped object)
 //! collide with the object.
 
+mod finger;
+mod multibody;
+
 use super::config::MotorOptions;
 use super::contact::{PadCollider, RawContact, TwistFriction, pad_contacts};
-use super::pads::coupling::Finger;
 use super::pads::{CompliantPads, Layer, StepInput};
 use super::units::Units;
 use crate::tactile::Matrix;
-use nalgebra::{Isometry3, Matrix2, Matrix3, UnitQuaternion, Vector2, Vector3};
+use finger::FingerState;
+use multibody::{finger_joint, place_joints};
+use nalgebra::{Isometry3, Vector2};
 use rapier3d::prelude::*;
 
 /// Pad profile in the distal link's x-z plane (m), pinch.xml's 20 vertices per side: back
@@ -92,75 +96,6 @@ const TWIST_RADIUS_MM: f64 = 0.002 / FRICTION * 1000.0;
 /// Palm box: centre and half extents, m.
 const PALM_CENTRE_M: [f32; 3] = [0.033, 0.0, -0.027];
 const PALM_HALF_M: [f32; 3] = [0.06, 0.04, 0.01];
-
-/// A finger joint: revolute about `axis` (unit, in the joint frame) at the joint frame
-/// `frame1` of the parent body (the child's frame is the joint frame), limits in rad, no
-/// contacts between the two links, and optionally a force-based position servo (gains and
-/// torque limit of `motor`) with its first target, rad.
-fn finger_joint(
-    frame1: Pose,
-    axis: Vector,
-    limits_rad: [f64; 2],
-    motor: Option<(MotorOptions, f64)>,
-) -> GenericJoint {
-    let arc = Rotation::from_rotation_arc(Vector::X, axis);
-    let mut frame1 = frame1;
-    frame1.rotation = (frame1.rotation * arc).normalize();
-    let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-        .local_frame1(frame1)
-        .local_frame2(Pose::from_rotation(arc))
-        .limits(
-            JointAxis::AngX,
-            [limits_rad[0] as f32, limits_rad[1] as f32],
-        )
-        .contacts_enabled(false);
-    if let Some((m, target_rad)) = motor {
-        builder = builder
-            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-            .motor_position(
-                JointAxis::AngX,
-                target_rad as f32,
-                m.stiffness_nm_per_rad as f32,
-                m.damping_nm_s_per_rad as f32,
-            )
-            .motor_max_force(JointAxis::AngX, m.max_torque_nm as f32);
-    }
-    builder.build()
-}
-
-/// Displace multibody joints from 0 to these angles (rad), then place the bodies of the
-/// multibodies rooted at `roots` by forward kinematics.
-fn place_joints(
-    pw: &mut PhysicsWorld,
-    joints: &[(MultibodyJointHandle, f64)],
-    roots: &[RigidBodyHandle],
-) {
-    let PhysicsWorld {
-        multibody_joints,
-        bodies,
-        ..
-    } = pw;
-    for &(handle, q) in joints {
-        if let Some((mb, link_id)) = multibody_joints.get_mut(handle) {
-            let mut disp = vec![0.0f32; mb.ndofs()];
-            if let Some(l) = mb.link(link_id)
-                && let Some(d) = disp.get_mut(l.assembly_id())
-            {
-                *d = q as f32;
-            }
-            mb.apply_displacements(&disp);
-        }
-    }
-    for root in roots {
-        let Some(id) = multibody_joints.rigid_body_link(*root).map(|l| l.multibody) else {
-            continue;
-        };
-        if let Some(mb) = multibody_joints.get_multibody_mut(id) {
-            mb.forward_kinematics(bodies, true);
-            mb.update_rigid_bodies(bodies, true);
-        }
-    }
-}
 
 /// The fingertip pads of the pinch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -246,88 +181,6 @@ struct Compliant {
     fingers: [FingerState; 2],
     /// Scratch: the pad links' poses a step back and now, mm.
     poses_mm: Vec<Option<(Isometry3<f64>, Isometry3<f64>)>>,
-}
-
-/// One finger of the compliant pinch: its fixed base and its joints' angles and rates.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct FingerState {
-    /// The base hinge's frame, world, m.
-    base_m: Isometry3<f64>,
-    /// Proximal and distal angles, rad, and rates, rad/s.
-    q: Vector2<f64>,
-    qdot: Vector2<f64>,
-}
-
-impl FingerState {
-    /// The proximal and distal links' poses (their hinges' frames) at angles `q`, world, m:
-    /// pinch.xml's chain, hinges about y, the distal hinge 86.5 mm up the proximal link.
-    fn links_m(&self, q: &Vector2<f64>) -> [Isometry3<f64>; 2] {
-        let hinge = |a: f64| {
-            Isometry3::from_parts(
-                Default::default(),
-                UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a),
-            )
-        };
-        let prox = self.base_m * hinge(q[0]);
-        let up = Isometry3::translation(0.0, 0.0, f64::from(PROXIMAL_LENGTH_M));
-        [prox, prox * up * hinge(q[1])]
-    }
-
-    /// The finger as the coupled step sees it over a step of `h_s`: joint axes and origins,
-    /// rates, the step impedance M(q) + h kv + h^2 kp and the free momentum
-    /// M qdot + h (kp (q_target - q) + tau_gravity). The servo is pinch.xml's (its 1.5 N m
-    /// clamp is far from the pinch's 0.3 N m); the Coriolis and centrifugal terms, of the
-    /// order of m l^2 qdot^2 (below 1e-4 N m while the fingers close and hold), are left out.
-    fn model(&self, h_s: f64) -> Finger {
-        let [prox, dist] = self.links_m(&self.q);
-        let y = Vector3::y();
-        let axes = [prox.rotation * y, dist.rotation * y];
-        let origins = [prox.translation.vector, dist.translation.vector];
-        let g = Vector3::new(0.0, 0.0, -9.81);
-        let mut m = Matrix2::zeros();
-        let mut tau_g = Vector2::zeros();
-        for (pose, (mass, com_z, inertia), joints) in [(prox, PROXIMAL, 1), (dist, DISTAL, 2)] {
-            let c = pose * nalgebra::Point3::new(0.0, 0.0, com_z);
-            let r = pose.rotation.to_rotation_matrix().into_inner();
-            let i_world = r * Matrix3::from_diagonal(&Vector3::from(inertia)) * r.transpose();
-            let jv = |j: usize| {
-                if j < joints {
-                    axes[j].cross(&(c.coords - origins[j]))
-                } else {
-                    Vector3::zeros()
-                }
-            };
-            let jw = |j: usize| {
-                if j < joints {
-                    axes[j]
-                } else {
-                    Vector3::zeros()
-                }
-            };
-            for a in 0..2 {
-                tau_g[a] += jv(a).dot(&(g * mass));
-                for b in 0..2 {
-                    m[(a, b)] += mass * jv(a).dot(&jv(b)) + jw(a).dot(&(i_world * jw(b)));
-                }
-            }
-        }
-        let kv = Matrix2::from_diagonal(&Vector2::new(KV_PROXIMAL, KV_DISTAL));
-        let target = Vector2::from(TARGET_Q_RAD);
-        Finger {
-            axes,
-            origins_m: origins,
-            qdot: self.qdot,
-            impedance: m + kv * h_s + Matrix2::identity() * (KP * h_s * h_s),
-            free: m * self.qdot + (KP * (target - self.q) + tau_g) * h_s,
-        }
-    }
-
-    /// Advance to the rates `qdot` over `h_s` (the implicit step's q1 = q0 + h qdot1), within
-    /// the joints' range.
-    fn advance(&mut self, qdot: Vector2<f64>, h_s: f64) {
-        self.qdot = qdot;
-        self.q = (self.q + qdot * h_s).map(|a| a.clamp(-JOINT_RANGE_RAD, JOINT_RANGE_RAD));
-    }
 }
 
 /// Steps over which [`PinchState::pad_forces_n`] is averaged (a single step's impulses
