@@ -80,10 +80,10 @@ fn wrench(r: &Vector3<f64>, f: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
 }
 
-/// The sum over the samples of G^T A G, G = [I, -[r]x] (a sample point's velocity from the
+/// The sum over the samples of `G^T A G`, `G = [I, -[r]x]` (a sample point's velocity from the
 /// object's twist) and A = c_t I + (c_n - c_t) n n^T (a sample's stiffness or damping, or a
 /// combination of both). It is kept as moments: the isotropic part is
-/// [[S0 I, -[S1]x], [[S1]x, S2]] with S0 = sum c_t, S1 = sum c_t r and
+/// `[[S0 I, -[S1]x], [[S1]x, S2]]` with S0 = sum c_t, S1 = sum c_t r and
 /// S2 = sum c_t (|r|^2 I - r r^T); the normal part is a sum of rank-one terms
 /// (c_n - c_t) g g^T with g = G^T n = [n; r x n].
 #[derive(Debug, Clone, Copy)]
