@@ -135,6 +135,7 @@ fn shipped_campaigns_load() {
             "cylinder_resense",
             "cylinder_weighted",
             "egg",
+            "egg_guarded",
             "ellipsoid",
             "ellipsoid_friction_margin",
             "ellipsoid_guarded",
