@@ -38,6 +38,8 @@ pub(crate) struct Patch {
     /// is 1-Lipschitz, so while the point has moved less than that, it is still outside and
     /// its query is skipped.
     clearance: Vec<(Vector3<f64>, f64)>,
+    /// Each sample's query hint (the hull faces its line crossed last time).
+    hints: Vec<[usize; 2]>,
     /// Each sample's normal force at the end of the last step, N.
     pub sample_force_n: Vec<f64>,
     /// The patch's total force on the object at the end of the last step, world, N.
@@ -193,6 +195,7 @@ impl CompliantPads {
                     radius_mm,
                     anchors: vec![None; n],
                     clearance: vec![(Vector3::zeros(), 0.0); n],
+                    hints: vec![[0; 2]; n],
                     sample_force_n: vec![0.0; n],
                     force_n: Vector3::zeros(),
                     point_mm: Point3::origin(),
@@ -282,7 +285,11 @@ impl CompliantPads {
                 let depth = if to_box > 0.0 {
                     Err(to_box)
                 } else {
-                    query.indentation_mm(&q, &(rot * Vector3::from(s.normal_link)))
+                    query.indentation_hinted_mm(
+                        &q,
+                        &(rot * Vector3::from(s.normal_link)),
+                        &mut patch.hints[si],
+                    )
                 };
                 let depth = match depth {
                     Ok(d) => d,

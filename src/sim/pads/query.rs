@@ -7,13 +7,18 @@
 //! The object's rapier collider decides the geometry. Its query is built once per world:
 //! - a ball, a cuboid, a cylinder or the exact ellipsoid: closed forms (a ray leaving a
 //!   quadric or a box), tested against parry's own queries;
-//! - a convex polyhedron of up to [`MAX_PLANES`] faces (the two-curvature body): its face
-//!   planes, the largest violation a bound of the distance outside, the nearest plane ahead
-//!   the exit;
-//! - a larger one (a mesh object's hull): parry's triangle mesh of its faces, with its
-//!   bounding-volume tree: a ray cast that hits only faces seen from behind finds where the
-//!   ray leaves, one that hits only faces seen from the front finds where it enters (an
-//!   outside point), and a point projection gives the distance;
+//! - a convex polyhedron of up to [`MAX_PLANES`] faces (the two-curvature body, a mesh
+//!   object's hull): its face planes and polygons. A sample keeps the faces its line crossed
+//!   last time and walks from them across the edges the new crossings lie beyond; the line
+//!   through an inside point crosses the hull once each way, so the two crossed faces decide
+//!   inside or out, and the crossing ahead is the chord (a property test holds the walk to
+//!   the loop over every plane). Where a walk fails (the line misses the hull), the loop over
+//!   every plane answers: the largest violation bounds the distance outside, the nearest
+//!   plane ahead is the exit;
+//! - a larger one: parry's triangle mesh of its faces, with its bounding-volume tree: a ray
+//!   cast that hits only faces seen from behind finds where the ray leaves, one that hits
+//!   only faces seen from the front finds where it enters (an outside point), and a point
+//!   projection gives the distance;
 //! - any other shape (a convex decomposition): parry's generic point projection and ray cast.
 //!
 //! Everything here is in the object's frame, mm, f64 (parry's f32 inside).
@@ -63,20 +68,124 @@ impl std::fmt::Debug for ObjectQuery {
     }
 }
 
-/// Up to this many faces a hull is queried plane by plane; beyond, through its BVH.
-const MAX_PLANES: usize = 512;
+/// Up to this many faces a hull is queried by its planes and the walk (the loop over every
+/// plane seeds a sample's walk); beyond, through its BVH.
+const MAX_PLANES: usize = 65536;
 
 /// Face planes (outward unit normals and offsets, mm), one array per component so that the
-/// loop over them vectorises.
+/// loop over them vectorises, and the faces' edges for the walk.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Planes {
     nx: Vec<f64>,
     ny: Vec<f64>,
     nz: Vec<f64>,
     d: Vec<f64>,
+    /// The faces' polygons (`None` if the hull's adjacency is not closed): the walk.
+    walk: Option<FaceWalk>,
 }
 
+/// Each face's edges: the range of face `f` is `start[f]..start[f + 1]`; per edge its
+/// in-face outward unit normal `m` and offset `e` (a point p of the face's plane is inside
+/// the polygon where every `m . p <= e`) and the face across it.
+#[derive(Debug, Clone, Default)]
+struct FaceWalk {
+    start: Vec<usize>,
+    m: Vec<Vector3<f64>>,
+    e: Vec<f64>,
+    across: Vec<usize>,
+}
+
+/// Faces a walk may visit before it gives up (the full loop then answers).
+const MAX_WALK: usize = 64;
+/// How far outside a polygon's edge (mm) a crossing still counts as on the face.
+const WALK_TOL_MM: f64 = 1e-9;
+
 impl Planes {
+    /// Where the line from `q` along `u` crosses the face whose outward normal faces `u`,
+    /// walking from face `from` across the edges the crossing lies beyond: (the face, `q`'s
+    /// signed clearance inside its plane, the distance along `u`). `None` if the walk meets a
+    /// face turned away from `u` or gives up (the line may miss the hull).
+    fn walk(&self, q: &Point3<f64>, u: &Vector3<f64>, from: usize) -> Option<(usize, f64, f64)> {
+        let w = self.walk.as_ref()?;
+        let mut f = if from < self.d.len() { from } else { 0 };
+        for _ in 0..MAX_WALK {
+            let along = self.nx[f] * u.x + self.ny[f] * u.y + self.nz[f] * u.z;
+            if along.is_nan() || along <= 0.0 {
+                return None;
+            }
+            let s = self.d[f] - (self.nx[f] * q.x + self.ny[f] * q.y + self.nz[f] * q.z);
+            let t = s / along;
+            let p = q.coords + u * t;
+            let mut next = None;
+            let mut worst = WALK_TOL_MM;
+            for k in w.start[f]..w.start[f + 1] {
+                let beyond = w.m[k].dot(&p) - w.e[k];
+                if beyond > worst {
+                    worst = beyond;
+                    next = Some(w.across[k]);
+                }
+            }
+            match next {
+                None => return Some((f, s, t)),
+                Some(g) => f = g,
+            }
+        }
+        None
+    }
+
+    /// As [`ObjectQuery::indentation_mm`] for the hull, warm-started: `hint` holds the faces
+    /// where the sample's line left the hull along `u` and along `-u` the last time, and is
+    /// updated. The line through an inside point crosses the hull once each way, so two
+    /// walks settle it: `q` is inside where it is inside both crossed faces' planes, and the
+    /// chord is the crossing ahead; outside, a violated plane bounds the distance. When a
+    /// walk fails, the loop over every plane answers.
+    fn indentation_hinted(
+        &self,
+        q: &Point3<f64>,
+        u: &Vector3<f64>,
+        hint: &mut [usize; 2],
+    ) -> Result<f64, f64> {
+        let ahead = self.walk(q, u, hint[0]);
+        let behind = self.walk(q, &(-u), hint[1]);
+        if let (Some((fa, sa, ta)), Some((fb, sb, _))) = (ahead, behind) {
+            *hint = [fa, fb];
+            return if sa >= 0.0 && sb >= 0.0 {
+                Ok(ta.max(0.0))
+            } else {
+                Err((-sa).max(-sb))
+            };
+        }
+        *hint = self.crossed_faces(q, u);
+        let (outside, exit) = self.outside_and_exit(q, u);
+        if outside > 0.0 {
+            Err(outside)
+        } else {
+            Ok(exit.max(0.0))
+        }
+    }
+
+    /// The faces whose planes the line from `q` along `u` crosses first ahead and first
+    /// behind (the walks' starting faces; 0 where none is).
+    fn crossed_faces(&self, q: &Point3<f64>, u: &Vector3<f64>) -> [usize; 2] {
+        let (mut best, mut faces) = ([f64::INFINITY; 2], [0; 2]);
+        for i in 0..self.d.len() {
+            let s = self.d[i] - (self.nx[i] * q.x + self.ny[i] * q.y + self.nz[i] * q.z);
+            let along = self.nx[i] * u.x + self.ny[i] * u.y + self.nz[i] * u.z;
+            let (side, t) = if along > 0.0 {
+                (0, s / along)
+            } else if along < 0.0 {
+                (1, -s / along)
+            } else {
+                continue;
+            };
+            if t < best[side] {
+                best[side] = t;
+                faces[side] = i;
+            }
+        }
+        faces
+    }
+
     /// (how far `q` is outside the farthest plane, 0 inside all; the distance along `u` to
     /// the nearest plane ahead).
     fn outside_and_exit(&self, q: &Point3<f64>, u: &Vector3<f64>) -> (f64, f64) {
@@ -113,7 +222,52 @@ fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
         out.nz.push(n.z);
         out.d.push(n.dot(&Vector3::from(u.mm(v))));
     }
+    out.walk = face_walk(p, u, &out);
     Some(out)
+}
+
+/// The faces' polygons of a convex polyhedron for the walk, mm (`None` if an edge does not
+/// join two faces).
+fn face_walk(p: &ConvexPolyhedron, u: Units, planes: &Planes) -> Option<FaceWalk> {
+    let pts: Vec<Vector3<f64>> = p.points().iter().map(|v| Vector3::from(u.mm(*v))).collect();
+    let (edges, adj_e, adj_v) = (p.edges(), p.edges_adj_to_face(), p.vertices_adj_to_face());
+    let mut w = FaceWalk::default();
+    for (fi, f) in p.faces().iter().enumerate() {
+        w.start.push(w.m.len());
+        let n = Vector3::new(planes.nx[fi], planes.ny[fi], planes.nz[fi]);
+        let range = f.first_vertex_or_edge as usize
+            ..(f.first_vertex_or_edge + f.num_vertices_or_edges) as usize;
+        let corners: Vec<Vector3<f64>> = adj_v
+            .get(range.clone())?
+            .iter()
+            .map(|&v| pts.get(v as usize).copied())
+            .collect::<Option<_>>()?;
+        let centre = corners.iter().sum::<Vector3<f64>>() / corners.len().max(1) as f64;
+        for &ei in adj_e.get(range)? {
+            let e = edges.get(ei as usize)?;
+            let (a, b) = (
+                *pts.get(e.vertices[0] as usize)?,
+                *pts.get(e.vertices[1] as usize)?,
+            );
+            let mut m = (b - a).cross(&n).try_normalize(1e-12)?;
+            if m.dot(&(centre - a)) > 0.0 {
+                m = -m;
+            }
+            let across = if e.faces[0] as usize == fi {
+                e.faces[1]
+            } else {
+                e.faces[0]
+            } as usize;
+            if across >= planes.d.len() {
+                return None;
+            }
+            w.m.push(m);
+            w.e.push(m.dot(&a));
+            w.across.push(across);
+        }
+    }
+    w.start.push(w.m.len());
+    Some(w)
 }
 
 /// A convex polyhedron's faces as a triangle mesh in mm (`None` if parry refuses it).
@@ -161,6 +315,20 @@ impl ObjectQuery {
         match hull.and_then(|p| hull_mesh(p, u)) {
             Some(m) => ObjectQuery::Hull(Box::new(m)),
             None => ObjectQuery::Generic(shape.clone(), u),
+        }
+    }
+
+    /// [`ObjectQuery::indentation_mm`] for a sample that keeps `hint` from query to query:
+    /// a hull of few faces is walked from the faces found last time.
+    pub fn indentation_hinted_mm(
+        &self,
+        q: &Point3<f64>,
+        n: &Vector3<f64>,
+        hint: &mut [usize; 2],
+    ) -> Result<f64, f64> {
+        match self {
+            ObjectQuery::Planes(planes) => planes.indentation_hinted(q, &(-n), hint),
+            _ => self.indentation_mm(q, n),
         }
     }
 
@@ -359,6 +527,55 @@ mod tests {
                     // On the surface, to parry's f32 and tolerance.
                     (Ok(x), Err(y)) | (Err(y), Ok(x)) => {
                         prop_assert!(y < 0.05 || x < 0.05, "{fast:?}: {a:?} vs {b:?}")
+                    }
+                }
+            }
+        }
+    }
+
+    /// The two-curvature body as shipped (26 / 14 mm radii 16 mm apart, 60 mm long, 3 deg
+    /// facets): its planes, with the walk.
+    fn two_curvature_planes() -> Planes {
+        let pts: Vec<Vector> = crate::sim::two_curvature_points_mm(26.0, 14.0, 16.0, 60.0, 3.0)
+            .iter()
+            .map(|p| U.point(*p))
+            .collect();
+        let shape = SharedShape::convex_hull(&pts).unwrap_or_else(|| unreachable!());
+        let hull = shape
+            .as_convex_polyhedron()
+            .unwrap_or_else(|| unreachable!());
+        let planes = hull_planes(hull, U).unwrap_or_else(|| unreachable!());
+        assert!(planes.walk.is_some(), "the shipped hull's faces close");
+        planes
+    }
+
+    proptest! {
+        /// The warm-started walk gives the loop over every plane's answer, from any hint: the
+        /// same chord inside (bit for bit where the same face is crossed, to 1e-9 mm at an
+        /// edge), and outside a bound no larger than the loop's (both are violated planes).
+        #[test]
+        fn the_walk_answers_as_the_loop_over_every_plane(
+            p in prop::array::uniform3(-40.0f64..40.0),
+            d in prop::array::uniform3(-1.0f64..1.0),
+            hint in prop::array::uniform2(0usize..400),
+        ) {
+            let n = Vector3::from(d);
+            prop_assume!(n.norm() > 0.1);
+            let u = -n.normalize();
+            let q = Point3::from(p);
+            let planes = two_curvature_planes();
+            let (outside, exit) = planes.outside_and_exit(&q, &u);
+            // From the drawn hint, then again from where the first walk ended.
+            let mut h = hint;
+            for _ in 0..2 {
+                match planes.indentation_hinted(&q, &u, &mut h) {
+                    Ok(x) => {
+                        prop_assert!(outside <= 1e-9, "walk inside at {x}, loop outside by {outside}");
+                        prop_assert!((x - exit.max(0.0)).abs() < 1e-9, "walk {x} vs loop {exit}");
+                    }
+                    Err(b) => {
+                        prop_assert!(outside > -1e-9, "walk outside by {b}, loop inside");
+                        prop_assert!(b > 0.0 && b <= outside + 1e-9, "walk bound {b}, loop's {outside}");
                     }
                 }
             }
