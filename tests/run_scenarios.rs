@@ -145,7 +145,7 @@ const ELLIPSOID: Bounds = Bounds {
     min_qc_drop: 0.94,
     max_gap_mm: 0.15,
 };
-/// Measured worst: Qc drop 0.9881, gap 0.1054 mm. (The floor was 0.35, from a model whose
+/// Measured worst: Qc drop 0.9882, gap 0.1054 mm. (The floor was 0.35, from a model whose
 /// two-curvature runs stopped early.)
 const TWO_CURVATURE: Bounds = Bounds {
     min_qc_drop: 0.96,
