@@ -218,6 +218,28 @@ impl CompliantPads {
         self.patches.iter().find(|p| p.pad == pad)
     }
 
+    /// Record each loaded sample's force at the step's end (`end_force` of its index and
+    /// scratch): its normal part for the image, the patches' total force and their
+    /// force-weighted points.
+    pub(super) fn record_forces(&mut self, end_force: impl Fn(usize, &Active) -> Vector3<f64>) {
+        let mut weight = vec![0.0; self.patches.len()];
+        let mut point = vec![Vector3::zeros(); self.patches.len()];
+        for (i, a) in self.active.iter().enumerate() {
+            let f = end_force(i, a);
+            let fn1 = a.loaded.normal.dot(&f).max(0.0);
+            let p = &mut self.patches[a.patch];
+            p.sample_force_n[a.sample] = fn1;
+            p.force_n += f;
+            weight[a.patch] += fn1;
+            point[a.patch] += a.world_mm.coords * fn1;
+        }
+        for (i, p) in self.patches.iter_mut().enumerate() {
+            if weight[i] > 0.0 {
+                p.point_mm = Point3::from(point[i] / weight[i]);
+            }
+        }
+    }
+
     /// One step, before rapier's: the pads' forces on the object at the links' end-of-step
     /// poses, stepped implicitly and applied as an impulse (if the object is dynamic).
     pub fn step(&mut self, pw: &mut PhysicsWorld, input: &StepInput<'_>) {
@@ -399,25 +421,10 @@ impl CompliantPads {
             }
         }
         // The forces at the step's end: the image, the reaction on the fingers.
-        let mut weight = vec![0.0; self.patches.len()];
-        let mut point = vec![Vector3::zeros(); self.patches.len()];
-        for a in &self.active {
-            let f = match &result {
-                Some(st) => a.loaded.end_force(&st.v1, &st.dv, h),
-                None => a.loaded.force_n,
-            };
-            let fn1 = a.loaded.normal.dot(&f).max(0.0);
-            let p = &mut self.patches[a.patch];
-            p.sample_force_n[a.sample] = fn1;
-            p.force_n += f;
-            weight[a.patch] += fn1;
-            point[a.patch] += a.world_mm.coords * fn1;
-        }
-        for (i, p) in self.patches.iter_mut().enumerate() {
-            if weight[i] > 0.0 {
-                p.point_mm = Point3::from(point[i] / weight[i]);
-            }
-        }
+        self.record_forces(|_, a| match &result {
+            Some(st) => a.loaded.end_force(&st.v1, &st.dv, h),
+            None => a.loaded.force_n,
+        });
         if let (Some(st), Some(b)) = (result, pw.bodies.get_mut(input.object_body)) {
             let j = st.impulse;
             let w = weight_n * h;

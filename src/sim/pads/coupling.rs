@@ -241,28 +241,19 @@ impl CompliantPads {
                 }
             }
         }
-        let mut weight = vec![0.0; self.patches.len()];
-        let mut point = vec![Vector3::zeros(); self.patches.len()];
-        let mut impulse = [weight_n * h, Vector3::zeros()];
-        for (i, a) in self.active.iter().enumerate() {
-            let f = result
+        let end = |i: usize, a: &Active| {
+            result
                 .as_ref()
                 .and_then(|st| st.forces_n.get(i).copied())
-                .unwrap_or(a.loaded.force_n);
-            let fn1 = a.loaded.normal.dot(&f).max(0.0);
-            let p = &mut self.patches[a.patch];
-            p.sample_force_n[a.sample] = fn1;
-            p.force_n += f;
-            weight[a.patch] += fn1;
-            point[a.patch] += a.world_mm.coords * fn1;
-            if result.is_some() {
+                .unwrap_or(a.loaded.force_n)
+        };
+        self.record_forces(end);
+        let mut impulse = [weight_n * h, Vector3::zeros()];
+        if result.is_some() {
+            for (i, a) in self.active.iter().enumerate() {
+                let f = end(i, a);
                 impulse[0] += f * h;
                 impulse[1] += a.loaded.r_m.cross(&f) * h;
-            }
-        }
-        for (i, p) in self.patches.iter_mut().enumerate() {
-            if weight[i] > 0.0 {
-                p.point_mm = nalgebra::Point3::from(point[i] / weight[i]);
             }
         }
         if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {
