@@ -1,10 +1,11 @@
-//! The pads on dynamic finger links: the pinch bench's fingers are multibody links held by
-//! soft position servos, so the pad's reaction moves the finger within the step. Coupling the
-//! two one step late makes finger and object ring against the pad's stiffness (an explicit
+//! The pads on dynamic fingers: the pinch bench's fingers are two-hinge chains held by soft
+//! position servos, so the pad's reaction moves the finger within the step. Coupling the two
+//! one step late makes finger and object ring against the pad's stiffness (an explicit
 //! spring on masses near 50 g is stable only below about 6 ms at 3 N/mm), and handing each
-//! patch to rapier's solver as a soft joint needs 16-24 Gauss-Seidel sweeps at 20 ms for the
-//! chain finger-object-finger to converge. Here the step is solved directly instead: the
-//! object's 6 dof and each finger's joints in one linearly implicit system,
+//! patch to rapier's solver as a soft joint on multibody fingers needed 16-24 Gauss-Seidel
+//! sweeps at 20 ms for the chain finger-object-finger to converge. Here the step is solved
+//! directly instead: the object's 6 dof and each finger's joints in one linearly implicit
+//! system,
 //!
 //! (M + h G^T (h K + D) G) x1 = M x0 + h f + h G^T (f0 + D u0)
 //!
@@ -13,8 +14,9 @@
 //! external load (gravity, the servo's pull toward its target), G each sample's relative
 //! velocity (the object's point minus the pad's, u = G x) and (f0, K, D) the samples' forces
 //! and their linearisation, the same as the hand's 6x6 step ([`super::implicit`]). The
-//! samples' end forces then push the object (an impulse) and load the finger links (a force
-//! for rapier's multibody, which integrates the same servo implicitly). Pure math, SI.
+//! samples' end forces push the object (an impulse on the rapier body); the fingers' rates
+//! at the step's end are the caller's to integrate (`sim::pinch`). [`coupled_step`] is pure
+//! math, SI.
 
 use super::compliant::{
     Active, CompliantPads, FRICTION_PASSES, StepInput, object_body, slide_outside_the_cone,
