@@ -1,11 +1,12 @@
 //! Real-time factor of the simulated SDH2: the two-finger cylinder grasp held against gravity,
-//! with a full tactile frame (skin patch model, noise, threshold, 12-bit) produced every
+//! with a full tactile frame (the pads' pressure field per cell, noise, threshold, 12-bit) produced every
 //! physics step, plus the default 30 frames/s for comparison, and the same hold of an
 //! exact ellipsoid (semi-axes 15 x 25 x 20 mm) at the scenarios' setting. Run with
 //! `cargo bench --bench sim_realtime`; the real-time factor (simulated seconds per wall
 //! second, over 5 simulated s) is printed at the end, next to criterion's time per 0.1
-//! simulated s. Also the MuJoCo anchor scene ([`Pinch`] with its default solver settings,
-//! 1000 steps of 1 ms per iteration);
+//! simulated s. Also the MuJoCo anchor scene ([`Pinch`]): on the compliant pads, 1000 steps
+//! of 1 ms and 100 steps of 35 ms (its coarsest holding step) per iteration, and on the rigid
+//! pads 1000 steps of 1 ms;
 //! `sdh2 bench pinch` gives the same figure as steps/s for the side-by-side comparison.
 //! A scene that cannot be built, a grasp that does not hold, or a step that fails panics
 //! with the reason: the bench exits non-zero rather than skip or time an error.
@@ -13,7 +14,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use sdh2_testbed::backend::HandBackend;
 use sdh2_testbed::hand::JointVector;
-use sdh2_testbed::sim::{ObjectShape, Pinch, PinchOptions, SimConfig, SimHand};
+use sdh2_testbed::sim::{ObjectShape, Pinch, PinchOptions, PinchPads, SimConfig, SimHand};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -54,6 +55,30 @@ fn bench(c: &mut Criterion) {
     c.bench_function("pinch_1000_steps_dt1ms", |b| {
         b.iter(|| pinch.step(black_box(1000)))
     });
+    // The compliant pinch at its coarsest holding step, and the rigid pads at 1 ms.
+    for (name, options) in [
+        (
+            "pinch_100_steps_dt35ms",
+            PinchOptions {
+                dt_s: 0.035,
+                ..PinchOptions::default()
+            },
+        ),
+        (
+            "pinch_rigid_1000_steps_dt1ms",
+            PinchOptions {
+                pads: PinchPads::Rigid,
+                ..PinchOptions::default()
+            },
+        ),
+    ] {
+        let mut p = Pinch::new(options)
+            .unwrap_or_else(|| panic!("sim_realtime: the pinch scene refuses {options:?}"));
+        let n = (1.0 / options.dt_s).round() as u64;
+        p.step(n);
+        let steps = if options.dt_s > 0.01 { 100 } else { 1000 };
+        c.bench_function(name, |b| b.iter(|| p.step(black_box(steps))));
+    }
     // The scenarios' setting (5 ms x 4) first, then finer ones.
     let ellipsoid = ObjectShape::Ellipsoid {
         semi_axes_mm: [15.0, 25.0, 20.0],
