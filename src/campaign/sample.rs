@@ -1,8 +1,10 @@
 //! Drawing one run of a campaign: its seed and the values of the varied fields, from the
 //! campaign seed and the run index alone (so sharding and job counts cannot change them).
 
+use super::path::FieldPath;
 use super::spec::{Campaign, Distribution, conform};
 use crate::scenario::{Scenario, scenario_from_table};
+use crate::sim::ObjectShape;
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution as _, Normal};
@@ -100,6 +102,15 @@ pub fn plan_run(c: &Campaign, run: u64) -> RunPlan {
         toml::Value::Integer,
     );
     tree.insert("seed".to_owned(), seed_value);
+    // A mesh object's path is relative to the base scenario's folder: the table names the
+    // file the loader resolved, absolute, so that it runs from any folder.
+    if let Ok(s) = &scenario
+        && let ObjectShape::Mesh { path, .. } = &s.world.object.shape
+        && let Ok(abs) = std::path::absolute(path)
+        && let Ok(field) = FieldPath::parse("world.object.shape.path")
+    {
+        let _ = field.set(&mut tree, toml::Value::String(abs.display().to_string()));
+    }
     RunPlan {
         run,
         seed,

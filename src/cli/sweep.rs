@@ -279,29 +279,6 @@ pub fn execute(args: &SweepArgs, cancel: Arc<AtomicBool>) -> Result<u8, CliError
     }
 }
 
-/// A mesh object's path is relative to its scenario file: in the run's own file, written
-/// elsewhere, it becomes the absolute path of the mesh the base scenario names (left as it is
-/// if that file cannot be found, so that running the file names the missing mesh).
-fn anchor_mesh_path(table: &mut toml::Table, scenario_path: &Path) {
-    let Some(toml::Value::Table(shape)) = table
-        .get_mut("world")
-        .and_then(|w| w.get_mut("object"))
-        .and_then(|o| o.get_mut("shape"))
-    else {
-        return;
-    };
-    let Some(toml::Value::String(path)) = shape.get_mut("path") else {
-        return;
-    };
-    if Path::new(path.as_str()).is_absolute() {
-        return;
-    }
-    let base = scenario_path.parent().unwrap_or(Path::new("."));
-    if let Ok(abs) = std::fs::canonicalize(base.join(path.as_str())) {
-        *path = abs.display().to_string();
-    }
-}
-
 /// `sdh2 sweep CAMPAIGN --only RUN --out DIR`.
 fn only(
     campaign: &Campaign,
@@ -318,8 +295,7 @@ fn only(
             campaign.runs
         )));
     }
-    let mut plan = crate::campaign::plan_run(campaign, run);
-    anchor_mesh_path(&mut plan.table, &campaign.scenario_path);
+    let plan = crate::campaign::plan_run(campaign, run);
     let body = toml::to_string(&plan.table)
         .map_err(|e| bad(format!("run {run}: cannot write its scenario as TOML: {e}")))?;
     std::fs::create_dir_all(dir).map_err(|e| {

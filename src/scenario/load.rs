@@ -212,7 +212,6 @@ pub fn scenario_from_table(table: toml::Table, path: &Path) -> Result<Scenario, 
     validated(scenario, path)
 }
 
-/// `scenario` if it passes validation; otherwise the offending field of `path`.
 /// `scenario` if it passes validation, with a mesh object's file resolved against the
 /// scenario's folder and loaded; otherwise the offending field of `path`.
 fn validated(mut scenario: Scenario, path: &Path) -> Result<Scenario, ScenarioError> {
