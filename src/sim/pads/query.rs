@@ -145,9 +145,9 @@ impl Planes {
         u: &Vector3<f64>,
         hint: &mut [usize; 2],
     ) -> Result<f64, f64> {
-        let ahead = self.walk(q, u, hint[0]);
-        let behind = self.walk(q, &(-u), hint[1]);
-        if let (Some((fa, sa, ta)), Some((fb, sb, _))) = (ahead, behind) {
+        if let Some((fa, sa, ta)) = self.walk(q, u, hint[0])
+            && let Some((fb, sb, _)) = self.walk(q, &(-u), hint[1])
+        {
             *hint = [fa, fb];
             return if sa >= 0.0 && sb >= 0.0 {
                 Ok(ta.max(0.0))
@@ -155,8 +155,8 @@ impl Planes {
                 Err((-sa).max(-sb))
             };
         }
-        *hint = self.crossed_faces(q, u);
-        let (outside, exit) = self.outside_and_exit(q, u);
+        let (outside, exit, faces) = self.every_plane(q, u);
+        *hint = faces;
         if outside > 0.0 {
             Err(outside)
         } else {
@@ -164,12 +164,15 @@ impl Planes {
         }
     }
 
-    /// The faces whose planes the line from `q` along `u` crosses first ahead and first
-    /// behind (the walks' starting faces; 0 where none is).
-    fn crossed_faces(&self, q: &Point3<f64>, u: &Vector3<f64>) -> [usize; 2] {
+    /// The loop over every plane: (how far `q` is outside the farthest plane, 0 inside all;
+    /// the distance along `u` to the nearest plane ahead; the faces whose planes the line
+    /// crosses first ahead and first behind, the walks' starting faces, 0 where none is).
+    fn every_plane(&self, q: &Point3<f64>, u: &Vector3<f64>) -> (f64, f64, [usize; 2]) {
+        let mut outside = 0.0f64;
         let (mut best, mut faces) = ([f64::INFINITY; 2], [0; 2]);
         for i in 0..self.d.len() {
             let s = self.d[i] - (self.nx[i] * q.x + self.ny[i] * q.y + self.nz[i] * q.z);
+            outside = outside.max(-s);
             let along = self.nx[i] * u.x + self.ny[i] * u.y + self.nz[i] * u.z;
             let (side, t) = if along > 0.0 {
                 (0, s / along)
@@ -183,25 +186,7 @@ impl Planes {
                 faces[side] = i;
             }
         }
-        faces
-    }
-
-    /// (how far `q` is outside the farthest plane, 0 inside all; the distance along `u` to
-    /// the nearest plane ahead).
-    fn outside_and_exit(&self, q: &Point3<f64>, u: &Vector3<f64>) -> (f64, f64) {
-        let (mut outside, mut exit) = (0.0f64, f64::INFINITY);
-        for i in 0..self.d.len() {
-            let s = self.d[i] - (self.nx[i] * q.x + self.ny[i] * q.y + self.nz[i] * q.z);
-            outside = outside.max(-s);
-            let along = self.nx[i] * u.x + self.ny[i] * u.y + self.nz[i] * u.z;
-            let t = if along > 0.0 {
-                s / along
-            } else {
-                f64::INFINITY
-            };
-            exit = exit.min(t);
-        }
-        (outside, exit)
+        (outside, best[0], faces)
     }
 }
 
@@ -391,7 +376,7 @@ impl ObjectQuery {
             ObjectQuery::Planes(planes) => {
                 // Outside a face's plane by s: at least s from the polyhedron (it lies in
                 // every face's half-space). Inside all: leave through the nearest plane ahead.
-                let (outside, exit) = planes.outside_and_exit(q, &u);
+                let (outside, exit, _) = planes.every_plane(q, &u);
                 if outside > 0.0 {
                     Err(outside)
                 } else {
@@ -564,7 +549,7 @@ mod tests {
             let u = -n.normalize();
             let q = Point3::from(p);
             let planes = two_curvature_planes();
-            let (outside, exit) = planes.outside_and_exit(&q, &u);
+            let (outside, exit, _) = planes.every_plane(&q, &u);
             // From the drawn hint, then again from where the first walk ended.
             let mut h = hint;
             for _ in 0..2 {
