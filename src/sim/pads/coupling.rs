@@ -58,7 +58,7 @@ pub(crate) struct Coupled {
     /// The object's twist at the end, [m/s; rad/s].
     pub object_twist: [Vector3<f64>; 2],
     /// Each finger's joint rates at the end, rad/s.
-    pub finger_qdot: Vec<Vector2<f64>>,
+    pub finger_qdot: [Vector2<f64>; 2],
 }
 
 /// A sample's stiffness-like matrix: `along` on its normal, `across` in its plane.
@@ -181,95 +181,80 @@ pub(crate) fn coupled_step(
             Vector3::new(x1[0], x1[1], x1[2]),
             Vector3::new(x1[3], x1[4], x1[5]),
         ],
-        finger_qdot: (0..2)
-            .map(|fi| Vector2::new(x1[6 + 2 * fi], x1[7 + 2 * fi]))
-            .collect(),
+        finger_qdot: [0, 1].map(|fi| Vector2::new(x1[6 + 2 * fi], x1[7 + 2 * fi])),
     })
 }
 
 impl CompliantPads {
     /// One step with the pads on fingers the caller integrates, before rapier's step of the
     /// object: the loaded samples at the links' poses now (`input.link_poses_mm` gives a step
-    /// back and now), the coupled step of the object and the `fingers` (`finger_of_link`
-    /// maps a pad's link to its finger), and the impulse on the object with its weight (its
-    /// rapier gravity scale is 0). Returns each finger's joint rates at the step's end, or
-    /// `None` for all when no sample is loaded (the fingers then move on their own).
+    /// back and now), the coupled step of the object and the `fingers` (a pad's link index is
+    /// its finger's index), and the impulse on the object with its weight (its rapier gravity
+    /// scale is 0). Returns the fingers' joint rates at the step's end (with no sample loaded,
+    /// their free motion), or `None` when the object is missing, not dynamic, or the step
+    /// singular.
     pub fn step_coupled(
         &mut self,
         pw: &mut PhysicsWorld,
         input: &StepInput<'_>,
         fingers: &[Finger; 2],
-        finger_of_link: &dyn Fn(usize) -> Option<usize>,
-    ) -> Vec<Option<Vector2<f64>>> {
+    ) -> Option<[Vector2<f64>; 2]> {
         let u = input.units;
         let h = input.h_s;
-        let mut out = vec![None; fingers.len()];
         if !self.gather(pw, input) {
-            return out;
+            return None;
         }
-        let Some(body) = pw.bodies.get(input.object_body) else {
-            return out;
-        };
+        let body = pw.bodies.get(input.object_body)?;
         let obj = object_body(body, u);
         let com_m = Vector3::from(u.mm(body.center_of_mass())) / 1000.0;
         let weight_n = Vector3::from(input.gravity_m_s2) * body.mass() as f64;
-        let dynamic = body.is_dynamic() && obj.inv_mass_per_kg > 0.0;
+        if !body.is_dynamic() || obj.inv_mass_per_kg <= 0.0 {
+            return None;
+        }
         let mut result = None;
-        let mut loaded: Vec<(Loaded, usize)> = Vec::new();
-        if dynamic && !self.active.is_empty() {
-            for pass in 0..FRICTION_PASSES {
-                loaded.clear();
-                loaded.extend(self.active.iter().map(|a| {
-                    let link = self.patches[a.patch].link;
-                    (a.loaded, finger_of_link(link).unwrap_or(usize::MAX))
-                }));
-                let Some(st) = coupled_step(
-                    &obj,
-                    &com_m,
-                    fingers,
-                    &loaded,
-                    &[weight_n, Vector3::zeros()],
-                    h,
-                ) else {
-                    break;
-                };
-                let end =
-                    |i: usize, a: &Active| st.forces_n.get(i).copied().unwrap_or(a.loaded.force_n);
-                let changed = pass + 1 < FRICTION_PASSES
-                    && slide_outside_the_cone(&mut self.active, end, input.mu);
-                result = Some(st);
-                if !changed {
-                    break;
-                }
+        let mut loaded: Vec<(Loaded, usize)> = Vec::with_capacity(self.active.len());
+        for pass in 0..FRICTION_PASSES {
+            loaded.clear();
+            loaded.extend(
+                self.active
+                    .iter()
+                    .map(|a| (a.loaded, self.patches[a.patch].link)),
+            );
+            let Some(st) = coupled_step(
+                &obj,
+                &com_m,
+                fingers,
+                &loaded,
+                &[weight_n, Vector3::zeros()],
+                h,
+            ) else {
+                break;
+            };
+            let end =
+                |i: usize, a: &Active| st.forces_n.get(i).copied().unwrap_or(a.loaded.force_n);
+            let changed = pass + 1 < FRICTION_PASSES
+                && slide_outside_the_cone(&mut self.active, end, input.mu);
+            result = Some(st);
+            if !changed {
+                break;
             }
         }
-        let end = |i: usize, a: &Active| {
-            result
-                .as_ref()
-                .and_then(|st| st.forces_n.get(i).copied())
-                .unwrap_or(a.loaded.force_n)
-        };
+        let st = result?;
+        let end = |i: usize, a: &Active| st.forces_n.get(i).copied().unwrap_or(a.loaded.force_n);
         self.record_forces(end);
         let mut impulse = [weight_n * h, Vector3::zeros()];
-        if result.is_some() {
-            for (i, a) in self.active.iter().enumerate() {
-                let f = end(i, a);
-                impulse[0] += f * h;
-                impulse[1] += a.loaded.r_m.cross(&f) * h;
-            }
+        for (i, a) in self.active.iter().enumerate() {
+            let f = end(i, a);
+            impulse[0] += f * h;
+            impulse[1] += a.loaded.r_m.cross(&f) * h;
         }
-        if dynamic && let Some(b) = pw.bodies.get_mut(input.object_body) {
+        if let Some(b) = pw.bodies.get_mut(input.object_body) {
             let j = impulse[0];
             b.apply_impulse(u.si([j.x, j.y, j.z]), true);
             let t = impulse[1].map(|x| u.torque(x));
             b.apply_torque_impulse(Vector::new(t.x, t.y, t.z), true);
         }
-        if let Some(st) = result {
-            for (o, q) in out.iter_mut().zip(st.finger_qdot) {
-                *o = Some(q);
-            }
-        }
-        out
+        Some(st.finger_qdot)
     }
 }
 

@@ -10,25 +10,25 @@ use nalgebra::{Isometry3, Matrix2, Matrix3, UnitQuaternion, Vector2, Vector3};
 /// One finger of the compliant pinch: its fixed base and its joints' angles and rates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct FingerState {
-    /// The base hinge's frame, world, m.
-    pub base_m: Isometry3<f64>,
+    /// The base hinge's frame, world, mm.
+    pub base_mm: Isometry3<f64>,
     /// Proximal and distal angles, rad, and rates, rad/s.
     pub q: Vector2<f64>,
     pub qdot: Vector2<f64>,
 }
 
 impl FingerState {
-    /// The proximal and distal links' poses (their hinges' frames) at angles `q`, world, m:
+    /// The proximal and distal links' poses (their hinges' frames) at angles `q`, world, mm:
     /// pinch.xml's chain, hinges about y, the distal hinge 86.5 mm up the proximal link.
-    pub fn links_m(&self, q: &Vector2<f64>) -> [Isometry3<f64>; 2] {
+    pub fn links_mm(&self, q: &Vector2<f64>) -> [Isometry3<f64>; 2] {
         let hinge = |a: f64| {
             Isometry3::from_parts(
                 Default::default(),
                 UnitQuaternion::from_axis_angle(&Vector3::y_axis(), a),
             )
         };
-        let prox = self.base_m * hinge(q[0]);
-        let up = Isometry3::translation(0.0, 0.0, f64::from(PROXIMAL_LENGTH_M));
+        let prox = self.base_mm * hinge(q[0]);
+        let up = Isometry3::translation(0.0, 0.0, f64::from(PROXIMAL_LENGTH_M) * 1000.0);
         [prox, prox * up * hinge(q[1])]
     }
 
@@ -38,15 +38,18 @@ impl FingerState {
     /// clamp is far from the pinch's 0.3 N m); the Coriolis and centrifugal terms, of the
     /// order of m l^2 qdot^2 (below 1e-4 N m while the fingers close and hold), are left out.
     pub fn model(&self, h_s: f64) -> Finger {
-        let [prox, dist] = self.links_m(&self.q);
+        let [prox, dist] = self.links_mm(&self.q);
         let y = Vector3::y();
         let axes = [prox.rotation * y, dist.rotation * y];
-        let origins = [prox.translation.vector, dist.translation.vector];
+        let origins = [
+            prox.translation.vector / 1000.0,
+            dist.translation.vector / 1000.0,
+        ];
         let g = Vector3::new(0.0, 0.0, -9.81);
         let mut m = Matrix2::zeros();
         let mut tau_g = Vector2::zeros();
         for (pose, (mass, com_z, inertia), joints) in [(prox, PROXIMAL, 1), (dist, DISTAL, 2)] {
-            let c = pose * nalgebra::Point3::new(0.0, 0.0, com_z);
+            let c = pose * nalgebra::Point3::new(0.0, 0.0, com_z * 1000.0) / 1000.0;
             let r = pose.rotation.to_rotation_matrix().into_inner();
             let i_world = r * Matrix3::from_diagonal(&Vector3::from(inertia)) * r.transpose();
             let jv = |j: usize| {

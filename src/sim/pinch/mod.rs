@@ -255,11 +255,10 @@ impl Pinch {
         {
             if compliant {
                 fingers.push(FingerState {
-                    base_m: Units::METRES.iso_mm(&base),
+                    base_mm: Units::METRES.iso_mm(&base),
                     q: Vector2::from(START_Q_RAD),
                     qdot: Vector2::zeros(),
                 });
-                fingers.last_mut()?.base_m.translation.vector /= 1000.0;
                 continue;
             }
             let root = pw.bodies.insert(RigidBodyBuilder::fixed().pose(base));
@@ -413,17 +412,12 @@ impl Pinch {
         };
         let u = Units::METRES;
         let h = self.dt_s;
-        let mm = |iso: Isometry3<f64>| {
-            let mut iso = iso;
-            iso.translation.vector *= 1000.0;
-            iso
-        };
         // The samples sit at the pad links' poses now; the poses a step back along the
         // joints' rates give the pads' velocity.
         for (slot, f) in c.poses_mm.iter_mut().zip(&c.fingers) {
-            let back = f.links_m(&(f.q - f.qdot * h))[1];
-            let now = f.links_m(&f.q)[1];
-            *slot = Some((mm(back), mm(now)));
+            let back = f.links_mm(&(f.q - f.qdot * h))[1];
+            let now = f.links_mm(&f.q)[1];
+            *slot = Some((back, now));
         }
         let models = c.fingers.map(|f| f.model(h));
         let input = StepInput {
@@ -435,11 +429,8 @@ impl Pinch {
             mu: FRICTION,
             h_s: h,
         };
-        let qdot = c.pads.step_coupled(&mut self.pw, &input, &models, &Some);
-        for (f, (model, qdot)) in c.fingers.iter_mut().zip(models.iter().zip(qdot)) {
-            // Without a loaded sample the coupled step has not run: the finger moves freely.
-            let qdot = qdot.or_else(|| model.impedance.try_inverse().map(|a| a * model.free));
-            if let Some(qd) = qdot {
+        if let Some(qdot) = c.pads.step_coupled(&mut self.pw, &input, &models) {
+            for (f, qd) in c.fingers.iter_mut().zip(qdot) {
                 f.advance(qd, h);
             }
         }
