@@ -7,15 +7,17 @@
 //! The object's rapier collider decides the geometry. Its query is built once per world:
 //! - a ball, a cuboid, a cylinder or the exact ellipsoid: closed forms (a ray leaving a
 //!   quadric or a box), tested against parry's own queries;
-//! - a convex polyhedron of up to [`MAX_PLANES`] faces (the two-curvature body, a mesh
-//!   object's hull): its face planes and polygons. A sample keeps the faces its line crossed
-//!   last time and walks from them across the edges the new crossings lie beyond; the line
-//!   through an inside point crosses the hull once each way, so the two crossed faces decide
-//!   inside or out, and the crossing ahead is the chord (a property test holds the walk to
-//!   the loop over every plane). Where a walk fails (the line misses the hull), the loop over
+//! - a convex polyhedron of up to [`MAX_PLANES`] hull triangles (the two-curvature body, a
+//!   mesh object's hull): the triangles' planes and edges (the hull's own triangles: parry's
+//!   faces merge triangles up to 1.5 deg apart and are not flat). A sample keeps the
+//!   triangles its line crossed last time and walks from them across the edges the new
+//!   crossings lie beyond; the line through an inside point crosses the hull once each way,
+//!   so the two crossed triangles decide inside or out, and the crossing ahead is the chord
+//!   (a property test holds the walk to the loop over every plane, and a test the planes to
+//!   the two-curvature profile's own hull). Where a walk fails (the line misses the hull), the loop over
 //!   every plane answers: the largest violation bounds the distance outside, the nearest
 //!   plane ahead is the exit;
-//! - a larger one: parry's triangle mesh of its faces, with its bounding-volume tree: a ray
+//! - a larger one: parry's triangle mesh of the same triangles, with its bounding-volume tree: a ray
 //!   cast that hits only faces seen from behind finds where the ray leaves, one that hits
 //!   only faces seen from the front finds where it enters (an outside point), and a point
 //!   projection gives the distance;
@@ -68,23 +70,23 @@ impl std::fmt::Debug for ObjectQuery {
     }
 }
 
-/// Up to this many faces a hull is queried by its planes and the walk (the loop over every
-/// plane seeds a sample's walk); beyond, through its BVH.
+/// Up to this many triangles a hull is queried by their planes and the walk (the loop over
+/// every plane seeds a sample's walk); beyond, through its BVH.
 const MAX_PLANES: usize = 65536;
 
-/// Face planes (outward unit normals and offsets, mm), one array per component so that the
-/// loop over them vectorises, and the faces' edges for the walk.
+/// The hull triangles' planes (outward unit normals and offsets, mm), one array per
+/// component so that the loop over them vectorises, and their edges for the walk.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Planes {
     nx: Vec<f64>,
     ny: Vec<f64>,
     nz: Vec<f64>,
     d: Vec<f64>,
-    /// The faces' polygons (`None` if the hull's adjacency is not closed): the walk.
+    /// The triangles' edges (`None` if the hull's adjacency is not closed): the walk.
     walk: Option<FaceWalk>,
 }
 
-/// Each face's edges: the range of face `f` is `start[f]..start[f + 1]`; per edge its
+/// Each face's (triangle's) edges: the range of face `f` is `start[f]..start[f + 1]`; per edge its
 /// in-face outward unit normal `m` and offset `e` (a point p of the face's plane is inside
 /// the polygon where every `m . p <= e`) and the face across it.
 #[derive(Debug, Clone, Default)]
@@ -190,64 +192,81 @@ impl Planes {
     }
 }
 
-/// A convex polyhedron's face planes in mm (`None` if a face has no vertex).
+/// A convex polyhedron's boundary as triangles, mm: parry's hull of its vertices, each
+/// triangle wound outward. `None` if parry refuses the vertices or a triangle has no area.
+///
+/// These are the hull's own triangles, not the polyhedron's faces: parry merges adjacent
+/// triangles whose normals are within sqrt(f32::EPSILON) (1.5 deg) into one face, and such a
+/// face is not flat (the two-curvature body's face next to a tangent line is off its plane
+/// by up to 0.02 mm), so its plane is not a supporting plane of the hull.
+fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<(Vec<Vector3<f64>>, Vec<[usize; 3]>)> {
+    let (points, tris) = rapier3d::parry::transformation::try_convex_hull(p.points()).ok()?;
+    let pts: Vec<Vector3<f64>> = points.iter().map(|v| Vector3::from(u.mm(*v))).collect();
+    let centre = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
+    let mut out = Vec::with_capacity(tris.len());
+    for t in &tris {
+        let [a, b, c] = t.map(|i| i as usize);
+        let (pa, pb, pc) = (*pts.get(a)?, *pts.get(b)?, *pts.get(c)?);
+        let n = (pb - pa).cross(&(pc - pa)).try_normalize(1e-12)?;
+        out.push(if n.dot(&(pa - centre)) >= 0.0 {
+            [a, b, c]
+        } else {
+            [a, c, b]
+        });
+    }
+    Some((pts, out))
+}
+
+/// The hull's triangle planes in mm, with the walk (`None` as [`hull_triangles`]).
 fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
-    let adj = p.vertices_adj_to_face();
+    let (pts, tris) = hull_triangles(p, u)?;
     let mut out = Planes::default();
-    for f in p.faces() {
-        let v = p.points()[*adj.get(f.first_vertex_or_edge as usize)? as usize];
-        let n = Vector3::new(
-            f64::from(f.normal.x),
-            f64::from(f.normal.y),
-            f64::from(f.normal.z),
-        )
-        .try_normalize(1e-12)?;
+    for &[a, b, c] in &tris {
+        let n = (pts[b] - pts[a])
+            .cross(&(pts[c] - pts[a]))
+            .try_normalize(1e-12)?;
         out.nx.push(n.x);
         out.ny.push(n.y);
         out.nz.push(n.z);
-        out.d.push(n.dot(&Vector3::from(u.mm(v))));
+        out.d.push(n.dot(&pts[a]));
     }
-    out.walk = face_walk(p, u, &out);
+    out.walk = face_walk(&pts, &tris, &out);
     Some(out)
 }
 
-/// The faces' polygons of a convex polyhedron for the walk, mm (`None` if an edge does not
-/// join two faces).
-fn face_walk(p: &ConvexPolyhedron, u: Units, planes: &Planes) -> Option<FaceWalk> {
-    let pts: Vec<Vector3<f64>> = p.points().iter().map(|v| Vector3::from(u.mm(*v))).collect();
-    let (edges, adj_e, adj_v) = (p.edges(), p.edges_adj_to_face(), p.vertices_adj_to_face());
+/// The triangles' edges for the walk, mm (`None` if an edge does not join two triangles).
+fn face_walk(pts: &[Vector3<f64>], tris: &[[usize; 3]], planes: &Planes) -> Option<FaceWalk> {
+    // Each undirected edge's triangles.
+    let mut by_edge: std::collections::HashMap<(usize, usize), Vec<usize>> =
+        std::collections::HashMap::with_capacity(3 * tris.len() / 2);
+    for (f, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(f);
+        }
+    }
     let mut w = FaceWalk::default();
-    for (fi, f) in p.faces().iter().enumerate() {
+    for (f, t) in tris.iter().enumerate() {
         w.start.push(w.m.len());
-        let n = Vector3::new(planes.nx[fi], planes.ny[fi], planes.nz[fi]);
-        let range = f.first_vertex_or_edge as usize
-            ..(f.first_vertex_or_edge + f.num_vertices_or_edges) as usize;
-        let corners: Vec<Vector3<f64>> = adj_v
-            .get(range.clone())?
-            .iter()
-            .map(|&v| pts.get(v as usize).copied())
-            .collect::<Option<_>>()?;
-        let centre = corners.iter().sum::<Vector3<f64>>() / corners.len().max(1) as f64;
-        for &ei in adj_e.get(range)? {
-            let e = edges.get(ei as usize)?;
-            let (a, b) = (
-                *pts.get(e.vertices[0] as usize)?,
-                *pts.get(e.vertices[1] as usize)?,
-            );
-            let mut m = (b - a).cross(&n).try_normalize(1e-12)?;
-            if m.dot(&(centre - a)) > 0.0 {
+        let n = Vector3::new(planes.nx[f], planes.ny[f], planes.nz[f]);
+        for k in 0..3 {
+            let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+            let mut m = (pts[b] - pts[a]).cross(&n).try_normalize(1e-12)?;
+            if m.dot(&(pts[c] - pts[a])) > 0.0 {
                 m = -m;
             }
-            let across = if e.faces[0] as usize == fi {
-                e.faces[1]
-            } else {
-                e.faces[0]
-            } as usize;
-            if across >= planes.d.len() {
-                return None;
-            }
+            let across = match by_edge.get(&(a.min(b), a.max(b)))?.as_slice() {
+                &[g, h] => {
+                    if g == f {
+                        h
+                    } else {
+                        g
+                    }
+                }
+                _ => return None,
+            };
             w.m.push(m);
-            w.e.push(m.dot(&a));
+            w.e.push(m.dot(&pts[a]));
             w.across.push(across);
         }
     }
@@ -255,16 +274,14 @@ fn face_walk(p: &ConvexPolyhedron, u: Units, planes: &Planes) -> Option<FaceWalk
     Some(w)
 }
 
-/// A convex polyhedron's faces as a triangle mesh in mm (`None` if parry refuses it).
+/// The hull's triangles as a triangle mesh in mm (`None` if parry refuses it).
 fn hull_mesh(p: &ConvexPolyhedron, u: Units) -> Option<TriMesh> {
-    let (points, indices) = p.to_trimesh();
-    let points = points
+    let (pts, tris) = hull_triangles(p, u)?;
+    let points = pts
         .iter()
-        .map(|v| {
-            let [x, y, z] = u.mm(*v);
-            Vector::new(x as f32, y as f32, z as f32)
-        })
+        .map(|v| Vector::new(v.x as f32, v.y as f32, v.z as f32))
         .collect();
+    let indices = tris.iter().map(|t| t.map(|i| i as u32)).collect();
     TriMesh::new(points, indices).ok()
 }
 
@@ -292,8 +309,8 @@ impl ObjectQuery {
             .as_convex_polyhedron()
             .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull));
         if let Some(planes) = hull
-            .filter(|p| p.faces().len() <= MAX_PLANES)
             .and_then(|p| hull_planes(p, u))
+            .filter(|p| p.d.len() <= MAX_PLANES)
         {
             return ObjectQuery::Planes(planes);
         }
@@ -565,6 +582,80 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The hull's planes are its supporting planes: through the middle of the two-curvature
+    /// body (y = 0, 30 mm from either cap), a line in the profile plane leaves it where it
+    /// leaves the 2-D hull of the profile's points (computed here by Andrew's monotone
+    /// chain, on the same f32 points), all round the body, from inside points near its
+    /// surface (where parry's merged faces were up to 0.02 mm off).
+    #[test]
+    fn the_planes_leave_the_two_curvature_body_where_its_profile_hull_does() {
+        let planes = two_curvature_planes();
+        let f32_mm = |v: f64| f64::from(v as f32);
+        let mut pts: Vec<(f64, f64)> =
+            crate::sim::two_curvature_points_mm(26.0, 14.0, 16.0, 60.0, 3.0)
+                .iter()
+                .filter(|p| p[1] < 0.0)
+                .map(|p| (f32_mm(p[0]), f32_mm(p[2])))
+                .collect();
+        pts.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        let turn = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+            (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+        };
+        // Counter-clockwise in (x, z).
+        let mut hull: Vec<(f64, f64)> = Vec::new();
+        for pass in 0..2 {
+            let start = hull.len();
+            let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+                Box::new(pts.iter())
+            } else {
+                Box::new(pts.iter().rev())
+            };
+            for &p in iter {
+                while hull.len() >= start + 2
+                    && turn(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+                {
+                    hull.pop();
+                }
+                hull.push(p);
+            }
+            hull.pop();
+        }
+        let exit_2d = |q: (f64, f64), u: (f64, f64)| {
+            let mut best = f64::INFINITY;
+            for k in 0..hull.len() {
+                let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+                // Outward normal of a counter-clockwise edge.
+                let n = (b.1 - a.1, -(b.0 - a.0));
+                let along = n.0 * u.0 + n.1 * u.1;
+                if along > 0.0 {
+                    let s = n.0 * (a.0 - q.0) + n.1 * (a.1 - q.1);
+                    best = best.min(s / along);
+                }
+            }
+            best
+        };
+        let mut worst = 0.0f64;
+        for i in 0..720 {
+            // A point 0.6 mm inside the profile's hull, below its surface at this bearing
+            // from the body's middle, and a line through it at 40 deg to the bearing.
+            let lam = std::f64::consts::TAU * i as f64 / 720.0;
+            let (c, r) = ((0.0, 8.0), (lam.cos(), lam.sin()));
+            let depth = exit_2d(c, r);
+            let q = (c.0 + (depth - 0.6) * r.0, c.1 + (depth - 0.6) * r.1);
+            let a = lam + 40f64.to_radians();
+            let u = (a.cos(), a.sin());
+            let expected = exit_2d(q, u);
+            let (outside, exit, _) =
+                planes.every_plane(&Point3::new(q.0, 0.0, q.1), &Vector3::new(u.0, 0.0, u.1));
+            assert!(outside <= 1e-9, "bearing {i}: outside by {outside}");
+            worst = worst.max((exit - expected).abs());
+        }
+        assert!(
+            worst < 1e-4,
+            "the planes' exit is off the profile hull's by up to {worst} mm"
+        );
     }
 
     /// A ball of radius R pressed d into a flat layer: the chord under its centre is d, and
