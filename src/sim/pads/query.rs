@@ -490,7 +490,8 @@ mod tests {
 
     proptest! {
         /// Each closed form agrees with parry's generic queries (to parry's f32 GJK, 0.05 mm): inside or not, the chord
-        /// along the direction, and the distance bound never above the true distance.
+        /// along the direction (its end compared along parry's surface normal there), and the
+        /// distance bound never above the true distance.
         #[test]
         fn the_closed_forms_agree_with_parrys_queries(
             p in prop::array::uniform3(-40.0f64..40.0),
@@ -524,7 +525,20 @@ mod tests {
                 let slow = ObjectQuery::Generic(shape.clone(), U);
                 let (a, b) = (fast.indentation_mm(&q, &n), slow.indentation_mm(&q, &n));
                 match (a, b) {
-                    (Ok(x), Ok(y)) => prop_assert!((x - y).abs() < 0.05 + 1e-3 * y, "{fast:?}: {x} vs {y}"),
+                    (Ok(x), Ok(y)) => {
+                        // parry's f32 ray cast places the surface to about 0.05 mm along
+                        // its normal; a ray leaving at a grazing angle turns that into a
+                        // longer error along the ray, so the chords are compared along the
+                        // normal where parry's ray leaves (1 when the ray leaves square on).
+                        let ray = Ray::new(U.point(p), Vector::new(-n.x as f32, -n.y as f32, -n.z as f32));
+                        let cos = shape
+                            .cast_local_ray_and_get_normal(&ray, Real::MAX, false)
+                            .map_or(1.0, |hit| {
+                                let m = Vector3::new(f64::from(hit.normal.x), f64::from(hit.normal.y), f64::from(hit.normal.z));
+                                m.dot(&(-n)).abs()
+                            });
+                        prop_assert!((x - y).abs() * cos < 0.05 + 1e-3 * y, "{fast:?}: {x} vs {y} (cos {cos})")
+                    }
                     (Err(x), Err(y)) => prop_assert!(x <= y + 0.02, "{fast:?}: {x} vs {y}"),
                     // On the surface, to parry's f32 and tolerance.
                     (Ok(x), Err(y)) | (Err(y), Ok(x)) => {
