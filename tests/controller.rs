@@ -625,3 +625,47 @@ fn near_singular_follower_is_stopped_by_the_step_bound() {
         "a 1 mm squeeze needs {smallest} deg of theta6"
     );
 }
+
+/// With the worsening and role-swap guards both on, the retried step has its own re-sensing:
+/// step 1 reads worse twice (re-sensed once, then the roles swap), the retry reads worse
+/// once and is sensed again, not rolled back, and a good reading then accepts step 1.
+#[test]
+fn a_role_swap_retry_is_resensed_as_any_step() {
+    let (good, worse) = good_and_worse();
+    let p = ControllerParams {
+        worsening_resenses: 1,
+        swap_roles_on_worsening: true,
+        ..params()
+    };
+    let accepted = |e: &Event| match e {
+        Event::StepAccepted(r) => Some(r.k),
+        _ => None,
+    };
+    let swapped = |e: &Event| match e {
+        Event::RolesSwapped { independent, .. } => Some(*independent),
+        _ => None,
+    };
+    let mut c = grasped(p, &good);
+    assert_eq!(feed_until(&mut c, &good, accepted).0, 0);
+    assert_eq!(feed_until(&mut c, &worse, swapped).0, Finger::F2);
+    let replanned = (0..500).any(|_| {
+        c.update(&good);
+        matches!(c.phase(), Phase::Settling { .. })
+    });
+    assert!(replanned, "never planned again: {:?}", c.phase());
+    let mut seen = None;
+    for _ in 0..500 {
+        c.update(&worse);
+        seen = match c.phase() {
+            Phase::Settling { ticks: 0 } => Some("resensing"),
+            Phase::RollingBack { .. } => Some("rolling_back"),
+            Phase::Done(_) => Some("done"),
+            _ => None,
+        };
+        if seen.is_some() {
+            break;
+        }
+    }
+    assert_eq!(seen, Some("resensing"));
+    assert_eq!(feed_until(&mut c, &good, accepted).0, 1);
+}

@@ -86,7 +86,7 @@ pub struct Controller {
     commanded: PlanarJoints,
     /// d_k planned for the step being settled (None before step 0).
     planned_distance_mm: Option<f64>,
-    /// Re-sensings spent on the current step's worse reading.
+    /// Re-sensings spent on the worse reading of the step being settled.
     resenses: u32,
     /// Re-sensings spent on the current step's lost contact.
     contact_resenses: u32,
@@ -503,7 +503,6 @@ impl Controller {
         if let Some(prev) = self.last {
             self.learn(&prev, &q, value);
         }
-        self.resenses = 0;
         self.retrying = false;
         self.explore_retries = 0;
         if let Some(o) = self.online.as_mut() {
@@ -623,6 +622,9 @@ impl Controller {
         self.commanded = plan.targets;
         self.planned_distance_mm = Some(plan.distance_mm);
         self.k = k + 1;
+        // Each commanded step (a role-swap retry and a replanned exploratory step included)
+        // has its own re-sensing of a worse reading.
+        self.resenses = 0;
         self.phase = Phase::Settling { ticks: 0 };
         self.command(events)
     }
