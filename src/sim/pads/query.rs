@@ -199,7 +199,7 @@ impl Planes {
 /// triangles whose normals are within sqrt(f32::EPSILON) (1.5 deg) into one face, and such a
 /// face is not flat (the two-curvature body's face next to a tangent line is off its plane
 /// by up to 0.02 mm), so its plane is not a supporting plane of the hull.
-fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<(Vec<Vector3<f64>>, Vec<[usize; 3]>)> {
+fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<HullTriangles> {
     let (points, tris) = rapier3d::parry::transformation::try_convex_hull(p.points()).ok()?;
     let pts: Vec<Vector3<f64>> = points.iter().map(|v| Vector3::from(u.mm(*v))).collect();
     let centre = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
@@ -214,12 +214,18 @@ fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<(Vec<Vector3<f64>>, 
             [a, c, b]
         });
     }
-    Some((pts, out))
+    Some(HullTriangles { pts, tris: out })
+}
+
+/// A hull's vertices (mm) and its triangles (vertex indices, wound outward).
+struct HullTriangles {
+    pts: Vec<Vector3<f64>>,
+    tris: Vec<[usize; 3]>,
 }
 
 /// The hull's triangle planes in mm, with the walk (`None` as [`hull_triangles`]).
 fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
-    let (pts, tris) = hull_triangles(p, u)?;
+    let HullTriangles { pts, tris } = hull_triangles(p, u)?;
     let mut out = Planes::default();
     for &[a, b, c] in &tris {
         let n = (pts[b] - pts[a])
@@ -276,7 +282,7 @@ fn face_walk(pts: &[Vector3<f64>], tris: &[[usize; 3]], planes: &Planes) -> Opti
 
 /// The hull's triangles as a triangle mesh in mm (`None` if parry refuses it).
 fn hull_mesh(p: &ConvexPolyhedron, u: Units) -> Option<TriMesh> {
-    let (pts, tris) = hull_triangles(p, u)?;
+    let HullTriangles { pts, tris } = hull_triangles(p, u)?;
     let points = pts
         .iter()
         .map(|v| Vector::new(v.x as f32, v.y as f32, v.z as f32))
