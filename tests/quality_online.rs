@@ -91,7 +91,12 @@ fn central_difference(m: &Measure, snap: Snapshot, finger: Finger, mu: f64) -> [
     ]
 }
 
+/// The angle between two gradients, deg; NaN when either is zero (no direction to compare:
+/// atan2(0, 0) would read as agreement).
 fn angle_deg(a: [f64; 2], b: [f64; 2]) -> f64 {
+    if a == [0.0; 2] || b == [0.0; 2] {
+        return f64::NAN;
+    }
     let cross = a[0] * b[1] - a[1] * b[0];
     let dot = a[0] * b[0] + a[1] * b[1];
     cross.abs().atan2(dot).to_degrees()
@@ -117,7 +122,7 @@ fn angles(run: &Run, m: &Measure, mu: f64, analytic: bool) -> Vec<f64> {
             } else {
                 central_difference(m, *s, independent(r.k), mu)
             };
-            Some(angle_deg(est, reference))
+            Some(angle_deg(est, reference)).filter(|a| !a.is_nan())
         })
         .collect()
 }
@@ -350,7 +355,10 @@ fn outcome(kind: MeasureKind, terms: Option<Weights>, pl: (f64, f64, f64)) -> Ou
             continue;
         }
         if let Some(cd) = central_difference_on(m, pl.0, *s, independent(r.k), p.mu) {
-            a.push(angle_deg(est, cd));
+            let angle = angle_deg(est, cd);
+            if !angle.is_nan() {
+                a.push(angle);
+            }
         }
     }
     eprintln!(
@@ -416,19 +424,19 @@ fn reaches_the_optimum_at_every_placement(kind: MeasureKind, terms: Option<Weigh
 }
 
 #[test]
-#[ignore = "not met yet: friction_margin reaches 94-100 % of its possible fall at 6 of 10 placements, but stops at 12-24 % at the four off the plant's height (z 121, 127, 128, 129 mm) while its estimates there are within a median 0.1-9.7 deg: the step, not the estimate, fails (an undone step does not bring the circle back, so the retries are judged against the reading before the undo); at r = 20 mm it starts next to its optimum and its settled estimates, at the kink, are a median 100 deg off (issue 22, quality3 report)"]
+#[ignore = "not met: the plant is frictionless and moves the circle the least it must to balance the pads, so it is path-dependent. At the four placements off its height (z 121, 127, 128, 129 mm) the run stops at 12-24 % of the possible fall on the first undone step after the warm-up: at z 129 the same joints read 0.1320 before that step and 0.150-0.153 after its undo, so every retry is judged worse, while the estimates there are a median 0.1-9.7 deg off the central difference. At r = 20 mm the run starts at the optimum's kink (|beta|; 100 deg). Re-reading the measure after an undo was tried and rejected: it accepts the drift (z 129 climbs 0.159 -> 0.579)."]
 fn online_friction_margin_drives_the_measure_to_its_optimum() {
     reaches_the_optimum_at_every_placement(MeasureKind::FrictionMargin, None);
 }
 
 #[test]
-#[ignore = "not met yet: joint_limit_distance is a maximum over joints; the descent keeps the worst joints tied, where the measure has no gradient, and the smooth local model's settled estimates are a median 12-51 deg off the central difference (which there is 0 or along one joint) at every placement; the runs achieve 21-97 % of the possible fall (issue 22, quality3 report)"]
+#[ignore = "not met, and not meetable by a smooth estimate: joint_limit_distance is a maximum over joints and the worst joint switches between the two distal joints at 26-50 % of the accepted steps, so its gradient jumps from one joint to the other and the local model fitted over the last steps is a median 37-52 deg off the central difference at 9 of 10 placements (18 deg at z 129 mm); the runs achieve 21-97 % of the possible fall. Its closed-form gradient is the shipped default."]
 fn online_joint_limit_distance_drives_the_measure_to_its_optimum() {
     reaches_the_optimum_at_every_placement(MeasureKind::JointLimitDistance, None);
 }
 
 #[test]
-#[ignore = "not met yet: the weighted comfort + 0.5 friction_margin does not reach its optimum on the first placement (0.0150 -> 0.0072 in 8 steps where the plant allows 0.0062: it stops on friction_margin's kink); over the 10 placements it achieves 12-97 % of the possible fall, 12-26 % at the four off the plant's height although its estimates there are within a median 0.2-18 deg (issue 22, quality3 report)"]
+#[ignore = "not met: comfort + 0.5 friction_margin inherits the plant's path dependence (7 steps and 12-26 % of the possible fall at the four placements off its height, estimates there a median 0.2 deg off) and is a median 18.1 and 18.5 deg off at z 121 mm and at (21, 32, 123) mm, where the drift of undone steps enters the estimator's samples; 88 deg at r = 20 mm, which starts at friction_margin's kink."]
 fn online_weighted_drives_the_measure_to_its_optimum() {
     reaches_the_optimum_at_every_placement(
         MeasureKind::Weighted,

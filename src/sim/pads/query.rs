@@ -14,13 +14,13 @@
 //!   crossings lie beyond; the line through an inside point crosses the hull once each way,
 //!   so the two crossed triangles decide inside or out, and the crossing ahead is the chord
 //!   (a property test holds the walk to the loop over every plane, and a test the planes to
-//!   the two-curvature profile's own hull). Where a walk fails (the line misses the hull), the loop over
-//!   every plane answers: the largest violation bounds the distance outside, the nearest
-//!   plane ahead is the exit;
-//! - a larger one: parry's triangle mesh of the same triangles, with its bounding-volume tree: a ray
-//!   cast that hits only faces seen from behind finds where the ray leaves, one that hits
-//!   only faces seen from the front finds where it enters (an outside point), and a point
-//!   projection gives the distance;
+//!   the two-curvature profile's own hull). Where a walk fails (the line misses the hull),
+//!   the loop over every plane answers: the largest violation bounds the distance outside,
+//!   the nearest plane ahead is the exit;
+//! - a larger one: parry's triangle mesh of the same triangles, with its bounding-volume
+//!   tree: a ray cast that hits only faces seen from behind finds where the ray leaves, one
+//!   that hits only faces seen from the front finds where it enters (an outside point), and
+//!   a point projection gives the distance;
 //! - any other shape (a convex decomposition): parry's generic point projection and ray cast.
 //!
 //! Everything here is in the object's frame, mm, f64 (parry's f32 inside).
@@ -86,9 +86,9 @@ pub(crate) struct Planes {
     walk: Option<FaceWalk>,
 }
 
-/// Each face's (triangle's) edges: the range of face `f` is `start[f]..start[f + 1]`; per edge its
-/// in-face outward unit normal `m` and offset `e` (a point p of the face's plane is inside
-/// the polygon where every `m . p <= e`) and the face across it.
+/// Each face's (triangle's) edges: the range of face `f` is `start[f]..start[f + 1]`; per
+/// edge its in-face outward unit normal `m` and offset `e` (a point p of the face's plane is
+/// inside the triangle where every `m . p <= e`) and the face across it.
 #[derive(Debug, Clone, Default)]
 struct FaceWalk {
     start: Vec<usize>,
@@ -197,8 +197,8 @@ impl Planes {
 ///
 /// These are the hull's own triangles, not the polyhedron's faces: parry merges adjacent
 /// triangles whose normals are within sqrt(f32::EPSILON) (1.5 deg) into one face, and such a
-/// face is not flat (the two-curvature body's face next to a tangent line is off its plane
-/// by up to 0.02 mm), so its plane is not a supporting plane of the hull.
+/// face is not flat (next to the two-curvature body's tangent lines such a face's plane is
+/// 0.012 mm off the hull), so its plane is not a supporting plane of the hull.
 fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<HullTriangles> {
     let (points, tris) = rapier3d::parry::transformation::try_convex_hull(p.points()).ok()?;
     let pts: Vec<Vector3<f64>> = points.iter().map(|v| Vector3::from(u.mm(*v))).collect();
