@@ -27,6 +27,7 @@
 
 use super::super::ellipsoid::Ellipsoid;
 use super::super::two_curvature::TwoCurvatureHull;
+use crate::sim::shapes::climbing_hull::ClimbingHull;
 use crate::sim::units::Units;
 use nalgebra::{Point3, Vector3};
 use rapier3d::parry::query::RayCullingMode;
@@ -201,10 +202,15 @@ impl Planes {
 /// 0.012 mm off the hull), so its plane is not a supporting plane of the hull.
 fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<HullTriangles> {
     let (points, tris) = rapier3d::parry::transformation::try_convex_hull(p.points()).ok()?;
+    wound_outward(&points, &tris, u)
+}
+
+/// `tris` over `points` in mm, each wound outward (`None` as [`hull_triangles`]).
+fn wound_outward(points: &[Vector], tris: &[[u32; 3]], u: Units) -> Option<HullTriangles> {
     let pts: Vec<Vector3<f64>> = points.iter().map(|v| Vector3::from(u.mm(*v))).collect();
     let centre = pts.iter().sum::<Vector3<f64>>() / pts.len().max(1) as f64;
     let mut out = Vec::with_capacity(tris.len());
-    for t in &tris {
+    for t in tris {
         let [a, b, c] = t.map(|i| i as usize);
         let (pa, pb, pc) = (*pts.get(a)?, *pts.get(b)?, *pts.get(c)?);
         let n = (pb - pa).cross(&(pc - pa)).try_normalize(1e-12)?;
@@ -218,14 +224,20 @@ fn hull_triangles(p: &ConvexPolyhedron, u: Units) -> Option<HullTriangles> {
 }
 
 /// A hull's vertices (mm) and its triangles (vertex indices, wound outward).
+#[derive(Clone)]
 struct HullTriangles {
     pts: Vec<Vector3<f64>>,
     tris: Vec<[usize; 3]>,
 }
 
 /// The hull's triangle planes in mm, with the walk (`None` as [`hull_triangles`]).
+#[cfg(test)]
 fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
-    let HullTriangles { pts, tris } = hull_triangles(p, u)?;
+    planes_of(hull_triangles(p, u)?)
+}
+
+/// The planes of a hull's triangles, with the walk.
+fn planes_of(HullTriangles { pts, tris }: HullTriangles) -> Option<Planes> {
     let mut out = Planes::default();
     for &[a, b, c] in &tris {
         let n = (pts[b] - pts[a])
@@ -281,8 +293,13 @@ fn face_walk(pts: &[Vector3<f64>], tris: &[[usize; 3]], planes: &Planes) -> Opti
 }
 
 /// The hull's triangles as a triangle mesh in mm (`None` if parry refuses it).
+#[cfg(test)]
 fn hull_mesh(p: &ConvexPolyhedron, u: Units) -> Option<TriMesh> {
-    let HullTriangles { pts, tris } = hull_triangles(p, u)?;
+    mesh_of(hull_triangles(p, u)?)
+}
+
+/// A hull's triangles as a triangle mesh (`None` if parry refuses it).
+fn mesh_of(HullTriangles { pts, tris }: HullTriangles) -> Option<TriMesh> {
     let points = pts
         .iter()
         .map(|v| Vector::new(v.x as f32, v.y as f32, v.z as f32))
@@ -311,16 +328,23 @@ impl ObjectQuery {
         if let Some(e) = shape.as_shape::<Ellipsoid>() {
             return ObjectQuery::Ellipsoid(v(e.semi_axes));
         }
-        let hull = shape
-            .as_convex_polyhedron()
-            .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull));
-        if let Some(planes) = hull
-            .and_then(|p| hull_planes(p, u))
-            .filter(|p| p.d.len() <= MAX_PLANES)
+        // A climbing hull carries parry's triangulation; the others are triangulated here.
+        let triangles = || match shape.as_shape::<ClimbingHull>() {
+            Some(c) => wound_outward(c.hull.points(), c.triangles(), u),
+            None => shape
+                .as_convex_polyhedron()
+                .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull))
+                .and_then(|p| hull_triangles(p, u)),
+        };
+        let tris = triangles();
+        if let Some(planes) = tris
+            .as_ref()
+            .filter(|t| t.tris.len() <= MAX_PLANES)
+            .and_then(|t| planes_of(t.clone()))
         {
             return ObjectQuery::Planes(planes);
         }
-        match hull.and_then(|p| hull_mesh(p, u)) {
+        match tris.and_then(mesh_of) {
             Some(m) => ObjectQuery::Hull(Box::new(m)),
             None => ObjectQuery::Generic(shape.clone(), u),
         }

@@ -1,9 +1,11 @@
-//! Convex hulls, computed once per process for each distinct point set.
+//! Convex hulls (plain, or climbing: [`ClimbingHull`]), computed once per process for each
+//! distinct point set.
 //!
 //! Every run builds its world from scratch, and the hand's link and pad-strip hulls were 6 % of
 //! a cylinder run. A hull is a pure function of its points, so a cached one is the same shape
 //! bit for bit. Randomised objects make new point sets, so the cache is bounded.
 
+use super::climbing_hull::ClimbingHull;
 use rapier3d::prelude::{SharedShape, Vector};
 use std::collections::HashMap;
 use std::sync::{Mutex, OnceLock};
@@ -11,33 +13,66 @@ use std::sync::{Mutex, OnceLock};
 /// Distinct point sets kept; the cache is emptied when it would grow beyond this.
 const CAPACITY: usize = 64;
 
-type Cache = Mutex<HashMap<Vec<u32>, Option<SharedShape>>>;
+/// A cache of shapes keyed by a point set's bits and the kind of shape made from it.
+type Cache = Mutex<HashMap<(Kind, Vec<u32>), Option<SharedShape>>>;
+
+/// What a cached shape is of its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Kind {
+    Hull,
+    Climbing,
+}
 
 fn cache() -> &'static Cache {
     static CACHE: OnceLock<Cache> = OnceLock::new();
     CACHE.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
-/// The convex hull of `points` (`None` if degenerate), as [`SharedShape::convex_hull`].
-pub(crate) fn convex_hull(points: &[Vector]) -> Option<SharedShape> {
-    let key: Vec<u32> = points
-        .iter()
-        .flat_map(|p| p.to_array().map(f32::to_bits))
-        .collect();
+/// The shape `make` builds from `points`, computed once per point set and kind.
+fn cached(
+    kind: Kind,
+    points: &[Vector],
+    make: impl FnOnce() -> Option<SharedShape>,
+) -> Option<SharedShape> {
+    let key = (
+        kind,
+        points
+            .iter()
+            .flat_map(|p| p.to_array().map(f32::to_bits))
+            .collect::<Vec<u32>>(),
+    );
     // A poisoned lock only means another thread panicked mid-insert; the map is still valid.
     let lock = || cache().lock().unwrap_or_else(|e| e.into_inner());
     if let Some(hit) = lock().get(&key) {
         return hit.clone();
     }
     // Computed outside the lock, so that parallel runs do not wait on each other; two
-    // threads computing the same hull insert equal shapes.
-    let hull = SharedShape::convex_hull(points);
+    // threads computing the same shape insert equal shapes.
+    let shape = make();
     let mut map = lock();
     if map.len() >= CAPACITY {
         map.clear();
     }
-    map.insert(key, hull.clone());
-    hull
+    map.insert(key, shape.clone());
+    shape
+}
+
+/// The convex hull of `points` (`None` if degenerate), as [`SharedShape::convex_hull`].
+pub(crate) fn convex_hull(points: &[Vector]) -> Option<SharedShape> {
+    cached(Kind::Hull, points, || SharedShape::convex_hull(points))
+}
+
+/// The convex hull of `points` with a climbing support map ([`ClimbingHull`]), or the plain
+/// hull where the climb cannot be built; `None` if degenerate.
+pub(crate) fn climbing_hull(points: &[Vector]) -> Option<SharedShape> {
+    cached(Kind::Climbing, points, || {
+        let hull = convex_hull(points)?;
+        Some(
+            hull.as_convex_polyhedron()
+                .and_then(ClimbingHull::new)
+                .map_or(hull.clone(), SharedShape::new),
+        )
+    })
 }
 
 #[cfg(test)]

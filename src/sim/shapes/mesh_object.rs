@@ -150,12 +150,12 @@ impl ObjectMesh {
 
     /// The collider in units `u`: the hull, or a compound of the decomposition's hulls.
     pub(crate) fn shape(&self, u: Units) -> Option<SharedShape> {
-        let hull = |pts: &Vec<[f64; 3]>| {
-            let pts: Vec<Vector> = pts.iter().map(|&p| u.point(p)).collect();
-            hulls::convex_hull(&pts)
-        };
+        let points =
+            |pts: &Vec<[f64; 3]>| -> Vec<Vector> { pts.iter().map(|&p| u.point(p)).collect() };
+        let hull = |pts: &Vec<[f64; 3]>| hulls::convex_hull(&points(pts));
         match &self.pieces_mm[..] {
-            [one] => hull(one),
+            // One hull climbs its vertex graph for its support points and boxes.
+            [one] => hulls::climbing_hull(&points(one)),
             many => {
                 let parts: Option<Vec<(Pose, SharedShape)>> = many
                     .iter()

@@ -3,6 +3,7 @@
 //! (`hulls`), the exact ellipsoid (`ellipsoid`), the two-curvature body's hull with its
 //! closed-form bounds (`two_curvature`) and a user's mesh as the object (`mesh_object`).
 
+pub(crate) mod climbing_hull;
 pub(crate) mod ellipsoid;
 pub(crate) mod geometry;
 pub(crate) mod hulls;
