@@ -56,7 +56,7 @@ mod units;
 mod world;
 
 // The pads (and the pinch bench) name these by their sim-level paths.
-use shapes::{ellipsoid, geometry, two_curvature};
+use shapes::{ellipsoid, geometry};
 
 pub use actuation::servo::Reference as ServoReference;
 pub use config::{

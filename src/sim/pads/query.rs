@@ -26,7 +26,6 @@
 //! Everything here is in the object's frame, mm, f64 (parry's f32 inside).
 
 use super::super::ellipsoid::Ellipsoid;
-use super::super::two_curvature::TwoCurvatureHull;
 use crate::sim::shapes::climbing_hull::ClimbingHull;
 use crate::sim::units::Units;
 use nalgebra::{Point3, Vector3};
@@ -333,7 +332,6 @@ impl ObjectQuery {
             Some(c) => wound_outward(c.hull.points(), c.triangles(), u),
             None => shape
                 .as_convex_polyhedron()
-                .or_else(|| shape.as_shape::<TwoCurvatureHull>().map(|t| &t.hull))
                 .and_then(|p| hull_triangles(p, u)),
         };
         let tris = triangles();

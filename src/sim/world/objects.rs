@@ -1,6 +1,6 @@
 //! The manipulated object in rapier: its shape (exact primitives, an exact ellipsoid, a
-//! convex hull with a closed-form bounding box for the two-curvature body, or a user's mesh's
-//! hull or convex pieces) and body.
+//! climbing hull for the two-curvature body, or a user's mesh's hull or convex pieces) and
+//! body.
 
 use super::scene::rpy_deg;
 use crate::sim::config::{ObjectShape, SimConfig};
@@ -8,7 +8,6 @@ use crate::sim::error::BuildError;
 use crate::sim::shapes::ellipsoid::Ellipsoid;
 use crate::sim::shapes::geometry::two_curvature_points_mm;
 use crate::sim::shapes::hulls;
-use crate::sim::shapes::two_curvature::TwoCurvatureHull;
 use crate::sim::units::Units;
 use nalgebra::{Isometry3, Translation3};
 use rapier3d::prelude::*;
@@ -16,10 +15,6 @@ use rapier3d::prelude::*;
 /// The rapier shape of the object, in the object frame, in units `u`.
 pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape> {
     let m = |v: f64| u.length(v);
-    let hull = |pts: Vec<[f64; 3]>| {
-        let pts: Vec<Vector> = pts.into_iter().map(|p| u.point(p)).collect();
-        hulls::convex_hull(&pts)
-    };
     match *shape {
         ObjectShape::Mesh { ref loaded, .. } => loaded.get()?.shape(u),
         ObjectShape::Cylinder {
@@ -36,20 +31,17 @@ pub(crate) fn object_shape(shape: &ObjectShape, u: Units) -> Option<SharedShape>
             length_mm,
             facet_deg,
         } => {
-            let hull = hull(two_curvature_points_mm(
+            let pts: Vec<Vector> = two_curvature_points_mm(
                 radius_a_mm,
                 radius_b_mm,
                 center_distance_mm,
                 length_mm,
                 facet_deg,
-            ))?;
-            Some(SharedShape::new(TwoCurvatureHull {
-                hull: hull.as_convex_polyhedron()?.clone(),
-                radius_a: m(radius_a_mm),
-                radius_b: m(radius_b_mm),
-                center_b_z: m(center_distance_mm),
-                half_length: m(0.5 * length_mm),
-            }))
+            )
+            .into_iter()
+            .map(|p| u.point(p))
+            .collect();
+            hulls::climbing_hull(&pts)
         }
         ObjectShape::Sphere { radius_mm } => Some(SharedShape::ball(m(radius_mm))),
         ObjectShape::Box { size_mm } => Some(SharedShape::cuboid(
