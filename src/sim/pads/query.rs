@@ -223,7 +223,6 @@ fn wound_outward(points: &[Vector], tris: &[[u32; 3]], u: Units) -> Option<HullT
 }
 
 /// A hull's vertices (mm) and its triangles (vertex indices, wound outward).
-#[derive(Clone)]
 struct HullTriangles {
     pts: Vec<Vector3<f64>>,
     tris: Vec<[usize; 3]>,
@@ -232,13 +231,13 @@ struct HullTriangles {
 /// The hull's triangle planes in mm, with the walk (`None` as [`hull_triangles`]).
 #[cfg(test)]
 fn hull_planes(p: &ConvexPolyhedron, u: Units) -> Option<Planes> {
-    planes_of(hull_triangles(p, u)?)
+    planes_of(&hull_triangles(p, u)?)
 }
 
 /// The planes of a hull's triangles, with the walk.
-fn planes_of(HullTriangles { pts, tris }: HullTriangles) -> Option<Planes> {
+fn planes_of(HullTriangles { pts, tris }: &HullTriangles) -> Option<Planes> {
     let mut out = Planes::default();
-    for &[a, b, c] in &tris {
+    for &[a, b, c] in tris {
         let n = (pts[b] - pts[a])
             .cross(&(pts[c] - pts[a]))
             .try_normalize(1e-12)?;
@@ -247,7 +246,7 @@ fn planes_of(HullTriangles { pts, tris }: HullTriangles) -> Option<Planes> {
         out.nz.push(n.z);
         out.d.push(n.dot(&pts[a]));
     }
-    out.walk = face_walk(&pts, &tris, &out);
+    out.walk = face_walk(pts, tris, &out);
     Some(out)
 }
 
@@ -328,17 +327,16 @@ impl ObjectQuery {
             return ObjectQuery::Ellipsoid(v(e.semi_axes));
         }
         // A climbing hull carries parry's triangulation; the others are triangulated here.
-        let triangles = || match shape.as_shape::<ClimbingHull>() {
+        let tris = match shape.as_shape::<ClimbingHull>() {
             Some(c) => wound_outward(c.hull.points(), c.triangles(), u),
             None => shape
                 .as_convex_polyhedron()
                 .and_then(|p| hull_triangles(p, u)),
         };
-        let tris = triangles();
         if let Some(planes) = tris
             .as_ref()
             .filter(|t| t.tris.len() <= MAX_PLANES)
-            .and_then(|t| planes_of(t.clone()))
+            .and_then(planes_of)
         {
             return ObjectQuery::Planes(planes);
         }

@@ -1,4 +1,4 @@
-//! A mesh object's hull whose support map climbs the hull's vertex graph.
+//! A hull whose support map climbs its vertex graph (the two-curvature body's, a mesh object's).
 //!
 //! parry's convex polyhedron finds its support point, and bounds itself in a given frame, by
 //! visiting every vertex: on the 4,000-vertex egg those two were 45 % of a run's instructions
